@@ -17,10 +17,10 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from cavefrag.circuit import build_flowsheet, run_flowsheet
-from cavefrag.config import cave_material, load_config
-from cavefrag.hybrid import ElementLoading, cave_products, mass_weighted_mean
-from cavefrag.psd import SQRT2, SizeGrid, rosin_rammler
+from cavefrag.comminution.circuit import build_flowsheet, run_flowsheet
+from cavefrag.comminution.psd import SQRT2, SizeGrid, rosin_rammler
+from cavefrag.config import load_config
+from cavefrag.hybrid.products import CaveMaterial, ElementLoading, cave_products, mass_weighted_mean
 
 HERE = Path(__file__).resolve().parent
 
@@ -36,7 +36,7 @@ def main() -> None:
     cfg = load_config(HERE.parent / "config" / "config.yaml")
     grid = SizeGrid(cfg["size_classes"]["top_m"] / SQRT2 ** np.arange(args.classes))
     primary = rosin_rammler(grid, cfg["primary_psd"]["x50_m"], cfg["primary_psd"]["n"])
-    material = cave_material(cfg)
+    material = CaveMaterial.from_config(cfg)
     devices = build_flowsheet(cfg["circuit"]["devices"], material.ore)
     rng = np.random.default_rng(42)
     n = args.elements

@@ -1,4 +1,4 @@
-"""Load and validate a mine config, and turn its sections into model objects.
+"""Load, validate and hash a mine config (each section's owner builds its own objects from it).
 
 The JSON Schema in ``workflow/schemas/config.schema.yaml`` is the one description of the config
 (types, units, ranges, defaults). Validation here is the same as in ``workflow/rules/common.smk``
@@ -11,23 +11,23 @@ from __future__ import annotations
 import copy
 import hashlib
 import json
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 import jsonschema
-import numpy as np
 import yaml
 
-from cavefrag import psd
-from cavefrag.breakage import T_FAMILY_N, OreBreakage, TFamily
-from cavefrag.circuit import build_flowsheet
-from cavefrag.compression import HardinParameters
-from cavefrag.energy import bulk_density
-from cavefrag.hybrid import CaveMaterial, ElementLoading
+from cavefrag.comminution import psd
+from cavefrag.comminution.breakage import OreBreakage
+from cavefrag.comminution.circuit import build_flowsheet
+from cavefrag.comminution.compression import HardinParameters
 
 REPO_ROOT = Path(__file__).resolve().parent.parent
 SCHEMA_PATH = REPO_ROOT / "workflow" / "schemas" / "config.schema.yaml"
+
+
+T = TypeVar("T")
 
 
 class ConfigError(ValueError):
@@ -82,109 +82,36 @@ def _dotted(path: Any) -> str:
 
 
 def check_semantics(cfg: Mapping[str, Any]) -> None:
-    """Checks the schema cannot express; raise :class:`ConfigError` naming key and value."""
-    grid = size_grid(cfg)
+    """Checks the schema cannot express; raise :class:`ConfigError` naming key and value.
+
+    Each section's owner builds its own objects (``from_config``); a failure is reported under the
+    section that holds the offending value.
+    """
     primary = cfg["primary_psd"]
     if primary["model"] == "swebrec" and primary["x50_m"] >= primary["xmax_m"]:
         raise ConfigError(
             f"config key 'primary_psd.x50_m' = {primary['x50_m']!r}: must be smaller than "
             f"primary_psd.xmax_m = {primary['xmax_m']!r}"
         )
+    grid = _built("size_classes", psd.grid_from_config, cfg["size_classes"])
     for key in ("x50_m", "xmax_m"):
         if key in primary and primary[key] >= grid.upper_m[0]:
             raise ConfigError(
                 f"config key 'primary_psd.{key}' = {primary[key]!r}: must be below size_classes.top_m "
                 f"= {grid.upper_m[0]!r}"
             )
-    primary_retained(cfg, grid)
+    _built("primary_psd", psd.primary_from_config, primary, grid)
+    _built("ore.hardin", HardinParameters.from_config, cfg["ore"]["hardin"])
+    ore = _built("ore.t_family", OreBreakage.from_config, cfg["ore"])
+    _built("circuit.devices", build_flowsheet, cfg["circuit"]["devices"], ore)
+
+
+def _built(key: str, build: Callable[..., T], *args: Any) -> T:
+    """``build(*args)``, with a ``ValueError`` reported as a :class:`ConfigError` under ``key``."""
     try:
-        hardin_parameters(cfg)
+        return build(*args)
     except ValueError as exc:
-        raise ConfigError(f"config key 'ore.hardin': {exc}") from exc
-    try:
-        build_flowsheet(cfg["circuit"]["devices"], ore_breakage(cfg))
-    except ValueError as exc:
-        raise ConfigError(f"config key 'circuit.devices': {exc}") from exc
-
-
-def size_grid(cfg: Mapping[str, Any]) -> psd.SizeGrid:
-    """The sieve series of ``size_classes``."""
-    sc = cfg["size_classes"]
-    try:
-        return psd.sieve_series(sc["top_m"], sc["bottom_m"], sc["ratio"])
-    except ValueError as exc:
-        raise ConfigError(f"config key 'size_classes': {exc}") from exc
-
-
-def primary_retained(cfg: Mapping[str, Any], grid: psd.SizeGrid) -> np.ndarray:
-    """The primary PSD of ``primary_psd`` on ``grid``."""
-    p = cfg["primary_psd"]
-    try:
-        if p["model"] == "rosin_rammler":
-            return psd.rosin_rammler(grid, p["x50_m"], p["n"])
-        if p["model"] == "swebrec":
-            return psd.swebrec(grid, p["x50_m"], p["xmax_m"], p["b"])
-        return psd.from_table(grid, p["size_m"], p["retained"])
-    except ValueError as exc:
-        raise ConfigError(f"config key 'primary_psd': {exc}") from exc
-
-
-def ore_breakage(cfg: Mapping[str, Any]) -> OreBreakage:
-    """The ore's JK breakage model (A, b, t-family, optional Shi–Kojovic size effect)."""
-    ore = cfg["ore"]
-    table = ore["t_family"]
-    try:
-        t_family = TFamily(
-            np.asarray(table["t10"], float),
-            {n: np.asarray(table[f"t{n}"], float) for n in T_FAMILY_N},
-        )
-    except ValueError as exc:
-        raise ConfigError(f"config key 'ore.t_family': {exc}") from exc
-    size_effect = ore.get("size_effect", {})
-    shi_kojovic = size_effect.get("model", "none") == "shi_kojovic"
-    return OreBreakage(
-        a_pct=ore["a_pct"],
-        b_t_per_kwh=ore["b_t_per_kwh"],
-        t_family=t_family,
-        f_mat_kg_per_j_m=size_effect["f_mat_kg_per_j_m"] if shi_kojovic else None,
-        e_min_j_per_kg=size_effect.get("e_min_j_per_kg", 0.0),
-    )
-
-
-def hardin_parameters(cfg: Mapping[str, Any]) -> HardinParameters:
-    """Hardin (1985) compression parameters of ``ore.hardin``."""
-    h = cfg["ore"]["hardin"]
-    return HardinParameters(
-        strength_pa=h["strength_pa"],
-        n_b=h["n_b"],
-        void_ratio_ref=h["void_ratio_ref"],
-        void_ratio_exponent=h["void_ratio_exponent"],
-    )
-
-
-def cave_material(cfg: Mapping[str, Any]) -> CaveMaterial:
-    """Material constants of the cave stage (ore breakage, Hardin, ξ, bulk density)."""
-    mine = cfg["mine"]
-    return CaveMaterial(
-        ore=ore_breakage(cfg),
-        hardin=hardin_parameters(cfg),
-        shear_efficiency_xi=cfg["cave"]["nominal"]["shear_efficiency_xi"],
-        bulk_density_kg_m3=float(bulk_density(mine["rock_density_kg_m3"], mine["bulk_porosity"])),
-        fractal_dimension=cfg["ore"]["hardin"]["fractal_dimension"],
-    )
-
-
-def nominal_loading(cfg: Mapping[str, Any]) -> ElementLoading:
-    """PLACEHOLDER: one element loaded by the config's nominal cave path (until the cave DEM runs)."""
-    nominal = cfg["cave"]["nominal"]
-    return ElementLoading.uniform(
-        1,
-        fall_height_m=cfg["cave"]["air_gap_m"],
-        normal_stress_pa=nominal["normal_stress_pa"],
-        shear_strain=nominal["shear_strain"],
-        octahedral_stress_pa=nominal["octahedral_stress_pa"],
-        void_ratio=nominal["void_ratio"],
-    )
+        raise ConfigError(f"config key '{key}': {exc}") from exc
 
 
 DEM_KEYS_IGNORED = {"shear_cell": ("study_xi", "study_stress")}
@@ -198,9 +125,3 @@ def dem_hash(cfg: Mapping[str, Any], sections: tuple[str, ...] = ("shear_cell", 
         for name in sections
     }
     return hashlib.sha256(json.dumps(relevant, sort_keys=True).encode()).hexdigest()[:12]
-
-
-def shear_stresses_pa(cfg: Mapping[str, Any]) -> list[float]:
-    """Every σ_N the two shear-cell studies need (one DEM run each), ascending."""
-    shear = cfg["shear_cell"]
-    return sorted({float(shear["study_xi"]["sigma_n_pa"]), *map(float, shear["study_stress"]["sigma_n_pa"])})

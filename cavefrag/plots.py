@@ -11,7 +11,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from cavefrag import psd
+from cavefrag.comminution import psd
 
 MM_PER_M = 1000.0
 

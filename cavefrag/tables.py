@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from cavefrag import psd
+from cavefrag.comminution import psd
 
 PSD_COLUMNS = ("size_m", "retained", "passing")
 

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cavefrag import psd
-from cavefrag.breakage import OreBreakage, TFamily
+from cavefrag.comminution import psd
+from cavefrag.comminution.breakage import OreBreakage, TFamily
 
 
 def example_t_family() -> TFamily:

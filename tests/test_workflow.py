@@ -12,7 +12,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from cavefrag import psd
+from cavefrag.comminution import psd
 from cavefrag.config import load_config
 from cavefrag.tables import read_psd_csv
 

@@ -1,9 +1,10 @@
 # Annular shear cell (paper §3): compaction per σ_N -> shear run -> slip work -> attrition fits.
-from cavefrag.config import dem_hash, shear_stresses_pa
+from cavefrag.config import dem_hash
+from cavefrag.shear_cell.study import shear_stresses_pa
 
 SHEAR_HASH = dem_hash(config)
 SHEAR_DIR = f"results/shear_cell/dem_{SHEAR_HASH}"
-SHEAR_SIGMAS = [f"{round(s):d}" for s in shear_stresses_pa(config)]
+SHEAR_SIGMAS = [f"{round(s):d}" for s in shear_stresses_pa(config["shear_cell"])]
 
 
 rule shear_compact:

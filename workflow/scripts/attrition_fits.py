@@ -1,9 +1,9 @@
 """Attrition fits of both shear-cell studies, ω̂ and ξ_B (paper §3.3)."""
 
-from cavefrag import attrition
 from cavefrag.liggghts.history import read_history
 from cavefrag.logsetup import log_to
-from cavefrag.shear_study import StudyRun, fit_table, xi_b_summary
+from cavefrag.shear_cell import lab
+from cavefrag.shear_cell.study import StudyRun, fit_table, xi_b_summary
 from cavefrag.tables import write_json
 
 log = log_to(snakemake.log[0])
@@ -25,8 +25,8 @@ plan += [
     ("stress", float(shear["study_stress"]["xi"]), float(s)) for s in shear["study_stress"]["sigma_n_pa"]
 ]
 fits, curves = fit_table(runs, plan, settings["normalisation"])
-lab_path = settings["lab_data_csv"] or attrition.reference_lab_data_path()
-lab_strain, lab_fraction = attrition.read_lab_data(lab_path)
+lab_path = settings["lab_data_csv"] or lab.reference_lab_data_path()
+lab_strain, lab_fraction = lab.read_lab_data(lab_path)
 summary = xi_b_summary(fits, runs, lab_strain, lab_fraction, float(shear["study_xi"]["sigma_n_pa"]))
 summary["lab"]["csv"] = str(lab_path)
 log.info("fits:\n%s", fits.to_string())

@@ -1,17 +1,22 @@
 """Cave stages driven by the config's nominal (PLACEHOLDER) loading: impact -> shear -> compression."""
 
-from cavefrag.compression import predicted_relative_breakage, relative_breakage
-from cavefrag.config import cave_material, nominal_loading
-from cavefrag.energy import kwh_per_t_from_j_per_kg
-from cavefrag.hybrid import CAVE_STAGES, cave_products, specific_energies
+from cavefrag.comminution.compression import predicted_relative_breakage, relative_breakage
+from cavefrag.comminution.energy import kwh_per_t_from_j_per_kg
+from cavefrag.hybrid.products import (
+    CAVE_STAGES,
+    CaveMaterial,
+    cave_products,
+    nominal_loading,
+    specific_energies,
+)
 from cavefrag.logsetup import log_to
 from cavefrag.tables import read_psd_csv, write_json, write_psd_csv
 
 log = log_to(snakemake.log[0])
 cfg = {"mine": snakemake.params.mine, "ore": snakemake.params.ore, "cave": snakemake.params.cave}
 grid, primary = read_psd_csv(snakemake.input.primary)
-material = cave_material(cfg)
-loading = nominal_loading(cfg)
+material = CaveMaterial.from_config(cfg)
+loading = nominal_loading(cfg["cave"])
 log.warning("cave loading is the config's nominal PLACEHOLDER path, not DEM element histories")
 products = cave_products(grid, primary, loading, material)
 for stage in CAVE_STAGES:

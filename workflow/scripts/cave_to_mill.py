@@ -1,8 +1,8 @@
 """Cave-to-mill chart and the per-stage summary (P50, P80, % below 1 mm)."""
 
+from cavefrag.comminution.psd import summary_statistics
 from cavefrag.logsetup import log_to
 from cavefrag.plots import cave_to_mill_chart
-from cavefrag.psd import summary_statistics
 from cavefrag.tables import read_psd_csv, write_json
 
 log = log_to(snakemake.log[0])

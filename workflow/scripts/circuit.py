@@ -1,13 +1,13 @@
 """Handling circuit from the drawpoint to the SAG feed; one PSD per device."""
 
-from cavefrag.circuit import build_flowsheet, run_flowsheet
-from cavefrag.config import ore_breakage
+from cavefrag.comminution.breakage import OreBreakage
+from cavefrag.comminution.circuit import build_flowsheet, run_flowsheet
 from cavefrag.logsetup import log_to
 from cavefrag.tables import read_psd_csv, write_psd_csv
 
 log = log_to(snakemake.log[0])
 grid, drawpoint = read_psd_csv(snakemake.input.drawpoint)
-devices = build_flowsheet(snakemake.params.devices, ore_breakage({"ore": snakemake.params.ore}))
+devices = build_flowsheet(snakemake.params.devices, OreBreakage.from_config(snakemake.params.ore))
 products = run_flowsheet(grid, drawpoint, devices)
 for (name, product), path in zip(products, snakemake.output.stages, strict=True):
     log.info("%s -> %s", name, path)

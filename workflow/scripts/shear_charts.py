@@ -5,14 +5,14 @@ from pathlib import Path
 
 import pandas as pd
 
-from cavefrag import attrition
 from cavefrag.logsetup import log_to
 from cavefrag.plots import attrition_vs_strain_chart, stress_study_chart
+from cavefrag.shear_cell import lab
 
 log = log_to(snakemake.log[0])
 curves = pd.read_csv(snakemake.input.curves)
 summary = json.loads(Path(snakemake.input.xi_b).read_text())
-lab = attrition.read_lab_data(summary["lab"]["csv"])
+lab = lab.read_lab_data(summary["lab"]["csv"])
 attrition_vs_strain_chart(curves[curves.study == "xi"], lab, summary, snakemake.output.attrition)
 stress_study_chart(summary, snakemake.output.stress)
 log.info("charts written")

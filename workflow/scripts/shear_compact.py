@@ -3,7 +3,8 @@
 from pathlib import Path
 
 from cavefrag.logsetup import log_to
-from cavefrag.shear_cell import ShearCellSetup, run_compaction
+from cavefrag.shear_cell.runs import run_compaction
+from cavefrag.shear_cell.setup import ShearCellSetup
 from cavefrag.tables import write_json
 
 log = log_to(snakemake.log[0])

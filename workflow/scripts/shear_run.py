@@ -6,14 +6,9 @@ from pathlib import Path
 
 from cavefrag.liggghts.history import write_history
 from cavefrag.logsetup import log_to
-from cavefrag.shear_cell import (
-    SERVO_TOLERANCE,
-    ShearCellSetup,
-    history_datasets,
-    read_shear_run,
-    run_shear,
-    servo_error,
-)
+from cavefrag.shear_cell.history import history_datasets
+from cavefrag.shear_cell.runs import SERVO_TOLERANCE, read_shear_run, run_shear, servo_error
+from cavefrag.shear_cell.setup import ShearCellSetup
 from cavefrag.tables import write_json
 
 log = log_to(snakemake.log[0])

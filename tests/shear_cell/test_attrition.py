@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from cavefrag import attrition
+from cavefrag.shear_cell import attrition, lab
 
 R_M = 1.5e-3  # particle radius (m)
 KN = 2.5e3  # soft, PFC-like normal stiffness (N/m), DESIGN §6
@@ -175,35 +175,35 @@ def test_literal_kn_r_normalisation_changes_rate_by_factor_r():
 
 
 def test_reference_lab_csv_gives_paper_alpha_b_and_xi_b():
-    path = attrition.reference_lab_data_path()
+    path = lab.reference_lab_data_path()
     text = path.read_text()
     assert "RECONSTRUCTED" in text and "not public" in text
-    strain, fraction = attrition.read_lab_data(path)
+    strain, fraction = lab.read_lab_data(path)
     assert np.allclose(strain, np.arange(0.0, 201.0, 10.0))
     assert fraction[0] == 1.0 and np.all(np.diff(fraction) < 0.0)
-    fit = attrition.lab_decay_rate(strain, fraction)
+    fit = lab.lab_decay_rate(strain, fraction)
     assert fit.rate == pytest.approx(ALPHA_B_PAPER, rel=1e-4)
     assert fit.rate == pytest.approx(1.509e-3, rel=1e-3)
     assert fit.amplitude == pytest.approx(1.0, abs=1e-5)
     assert fit.n_points == 21
-    value, se = attrition.xi_b(fit.rate, 0.03245, omega_hat_se=0.00027)
+    value, se = lab.xi_b(fit.rate, 0.03245, omega_hat_se=0.00027)
     assert value == pytest.approx(0.04650, rel=1e-4)
     assert se == pytest.approx(0.04650 * 0.00027 / 0.03245, rel=1e-4)  # ≈ 3.87e-4
 
 
 def test_xi_b_error_propagation_and_no_clipping():
     alpha, alpha_se, omega, omega_se = 1.5e-3, 3.0e-5, 0.03, 6.0e-4
-    value, se = attrition.xi_b(alpha, omega, alpha_se, omega_se)
+    value, se = lab.xi_b(alpha, omega, alpha_se, omega_se)
     assert value == pytest.approx(0.05)
     assert se == pytest.approx(0.05 * math.hypot(0.02, 0.02), rel=1e-12)
     # first-order check against a finite-difference gradient
     eps = 1e-9
-    d_alpha = (attrition.xi_b(alpha + eps, omega)[0] - value) / eps
-    d_omega = (attrition.xi_b(alpha, omega + eps * 1e-2)[0] - value) / (eps * 1e-2)
+    d_alpha = (lab.xi_b(alpha + eps, omega)[0] - value) / eps
+    d_omega = (lab.xi_b(alpha, omega + eps * 1e-2)[0] - value) / (eps * 1e-2)
     assert se == pytest.approx(math.hypot(d_alpha * alpha_se, d_omega * omega_se), rel=1e-5)
-    assert attrition.xi_b(alpha, omega) == (pytest.approx(0.05), 0.0)
+    assert lab.xi_b(alpha, omega) == (pytest.approx(0.05), 0.0)
     # stiff contacts: tiny ω̂ gives ξ_B > 1, returned as is
-    big, big_se = attrition.xi_b(1.509e-3, 1.0e-4, omega_hat_se=1.0e-6)
+    big, big_se = lab.xi_b(1.509e-3, 1.0e-4, omega_hat_se=1.0e-6)
     assert big == pytest.approx(15.09)
     assert big_se == pytest.approx(0.1509)
 
@@ -211,7 +211,7 @@ def test_xi_b_error_propagation_and_no_clipping():
 def test_xi_b_above_one_from_a_stiff_dem_run():
     strain, work = uniform_run(w_j=1.0e-7, dgamma=1.0)
     stiff = attrition.fit_attrition(strain, work, R_M, 1.0e6, 0.1)
-    value, _ = attrition.xi_b(ALPHA_B_PAPER, stiff.omega_hat, omega_hat_se=stiff.omega_hat_se)
+    value, _ = lab.xi_b(ALPHA_B_PAPER, stiff.omega_hat, omega_hat_se=stiff.omega_hat_se)
     assert value > 1.0
     assert value == pytest.approx(ALPHA_B_PAPER * 1.0e6 * R_M**2 / 1.0e-7, rel=1e-9)
 
@@ -230,8 +230,8 @@ def test_normalisation_free_rate_is_independent_of_kn():
     assert stiff_matched.fit.rate == pytest.approx(soft.fit.rate, rel=1e-9)
     assert soft.omega_hat / stiff_matched.omega_hat == pytest.approx(10.0, rel=1e-9)
     # ... so ξ_B depends on K_n while the attrition per joule of slip work does not
-    xi_soft, _ = attrition.xi_b(ALPHA_B_PAPER, soft.omega_hat)
-    xi_stiff, _ = attrition.xi_b(ALPHA_B_PAPER, stiff.omega_hat)
+    xi_soft, _ = lab.xi_b(ALPHA_B_PAPER, soft.omega_hat)
+    xi_stiff, _ = lab.xi_b(ALPHA_B_PAPER, stiff.omega_hat)
     assert xi_stiff / xi_soft == pytest.approx(10.0, rel=2e-3)
     assert soft.work_per_strain_j == stiff.work_per_strain_j
     per_joule_soft = attrition.attrition_per_joule(ALPHA_B_PAPER, soft.work_per_strain_j)
@@ -288,7 +288,7 @@ def test_input_errors_name_the_offending_value(tmp_path):
     with pytest.raises(ValueError, match="at least 3 points"):
         attrition.fit_exponential([0.0, 1.0], [1.0, 0.5])
     with pytest.raises(ValueError, match=r"omega_hat must be finite and > 0, got 0\.0"):
-        attrition.xi_b(1e-3, 0.0)
+        lab.xi_b(1e-3, 0.0)
     with pytest.raises(ValueError, match="work_per_strain_j must be finite and > 0"):
         attrition.attrition_per_joule(1e-3, 0.0)
 
@@ -311,7 +311,7 @@ def test_bad_lab_csv_is_rejected_naming_the_file(tmp_path, body, message):
     path = tmp_path / "lab_bad.csv"
     path.write_text(body)
     with pytest.raises(ValueError, match=message) as info:
-        attrition.read_lab_data(path)
+        lab.read_lab_data(path)
     assert "lab_bad.csv" in str(info.value)
 
 
@@ -320,10 +320,10 @@ def test_lab_csv_comments_and_missing_file(tmp_path):
     path.write_text(
         "# comment\nshear_strain, fraction_retained_largest_sieve, note\n# mid comment\n0,1.0,a\n50,0.8,b\n"
     )
-    strain, fraction = attrition.read_lab_data(path)
+    strain, fraction = lab.read_lab_data(path)
     assert np.array_equal(strain, [0.0, 50.0]) and np.array_equal(fraction, [1.0, 0.8])
     with pytest.raises(ValueError, match=r"missing\.csv"):
-        attrition.read_lab_data(tmp_path / "missing.csv")
+        lab.read_lab_data(tmp_path / "missing.csv")
 
 
 def test_results_are_frozen():

@@ -7,8 +7,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from cavefrag import psd
-from cavefrag.breakage import (
+from cavefrag.comminution import psd
+from cavefrag.comminution.breakage import (
     OreBreakage,
     TFamily,
     appearance_matrix,
@@ -17,7 +17,7 @@ from cavefrag.breakage import (
     t10_jk_pct,
     t10_shi_kojovic_pct,
 )
-from cavefrag.energy import J_PER_KG_PER_KWH_PER_T
+from cavefrag.comminution.energy import J_PER_KG_PER_KWH_PER_T
 from tests.conftest import example_t_family
 
 

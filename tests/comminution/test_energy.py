@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cavefrag import energy
+from cavefrag.comminution import energy
 
 
 def test_kwh_per_t_round_trip():

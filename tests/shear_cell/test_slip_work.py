@@ -10,9 +10,10 @@ import pytest
 
 from cavefrag.config import load_config
 from cavefrag.liggghts.dumps import DumpFrame
-from cavefrag.shear_cell import ATOM_COLUMNS, CONTACT_COLUMNS, ShearCellSetup, slip_sample
+from cavefrag.shear_cell.setup import ATOM_COLUMNS, CONTACT_COLUMNS, ShearCellSetup
+from cavefrag.shear_cell.slipwork import slip_sample
 
-REPO = Path(__file__).resolve().parent.parent
+REPO = Path(__file__).resolve().parents[2]
 R = 5e-4
 BOX = np.array([[0.0, 0.008], [0.0, 0.006], [0.0, 0.02]])
 

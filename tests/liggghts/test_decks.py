@@ -11,9 +11,9 @@ import yaml
 
 from cavefrag.config import ConfigError, load_config, validate_config
 from cavefrag.liggghts.decks import Choice, DeckPath, format_slot, render, render_template, write_deck
-from cavefrag.shear_cell import COMPACT_FILES, SHEAR_FILES, TEMPLATE, ShearCellSetup, deck_values
+from cavefrag.shear_cell.setup import COMPACT_FILES, SHEAR_FILES, TEMPLATE, ShearCellSetup, deck_values
 
-REPO = Path(__file__).resolve().parent.parent
+REPO = Path(__file__).resolve().parents[2]
 INJECTION = "0.5\nshell rm -rf /"
 
 

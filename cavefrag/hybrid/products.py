@@ -6,15 +6,22 @@ Element loadings are arrays over material elements (SI). Today they come from th
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from cavefrag.breakage import OreBreakage, impact_breakage
-from cavefrag.compression import HardinParameters, compression_breakage
-from cavefrag.energy import impact_specific_energy, shear_energy_density, specific_from_density
-from cavefrag.psd import SizeGrid
+from cavefrag.comminution.breakage import OreBreakage, impact_breakage
+from cavefrag.comminution.compression import HardinParameters, compression_breakage
+from cavefrag.comminution.energy import (
+    bulk_density,
+    impact_specific_energy,
+    shear_energy_density,
+    specific_from_density,
+)
+from cavefrag.comminution.psd import SizeGrid
 
 CAVE_STAGES = ("cave_impact", "cave_shear", "drawpoint")
 """Stage names of the cave, in order: after the air-gap fall, after IMZ shear, after compression."""
@@ -50,6 +57,31 @@ class CaveMaterial:
     shear_efficiency_xi: float
     bulk_density_kg_m3: float
     fractal_dimension: float = 2.5
+
+    @classmethod
+    def from_config(cls, cfg: Mapping[str, Any]) -> CaveMaterial:
+        """From a validated config: ``ore`` (breakage, Hardin), ``mine`` (densities), ``cave.nominal`` (ξ)."""
+        mine, ore = cfg["mine"], cfg["ore"]
+        return cls(
+            ore=OreBreakage.from_config(ore),
+            hardin=HardinParameters.from_config(ore["hardin"]),
+            shear_efficiency_xi=cfg["cave"]["nominal"]["shear_efficiency_xi"],
+            bulk_density_kg_m3=float(bulk_density(mine["rock_density_kg_m3"], mine["bulk_porosity"])),
+            fractal_dimension=ore["hardin"]["fractal_dimension"],
+        )
+
+
+def nominal_loading(cave: Mapping[str, Any]) -> ElementLoading:
+    """PLACEHOLDER: one element loaded by the ``cave`` section's nominal path (until the cave DEM runs)."""
+    nominal = cave["nominal"]
+    return ElementLoading.uniform(
+        1,
+        fall_height_m=cave["air_gap_m"],
+        normal_stress_pa=nominal["normal_stress_pa"],
+        shear_strain=nominal["shear_strain"],
+        octahedral_stress_pa=nominal["octahedral_stress_pa"],
+        void_ratio=nominal["void_ratio"],
+    )
 
 
 def specific_energies(

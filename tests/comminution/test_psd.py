@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from cavefrag import psd
+from cavefrag.comminution import psd
 
 
 def test_sqrt2_series_spacing_and_bounds():

@@ -12,18 +12,11 @@ import pytest
 from cavefrag.config import load_config
 from cavefrag.liggghts.history import read_history, units_of, write_history
 from cavefrag.liggghts.runner import LiggghtsError, RunResult, check_inserted
-from cavefrag.shear_cell import (
-    SERVO_TOLERANCE,
-    ShearCellSetup,
-    history_datasets,
-    load_history,
-    read_shear_run,
-    run_compaction,
-    run_shear,
-    servo_error,
-)
+from cavefrag.shear_cell.history import history_datasets, load_history
+from cavefrag.shear_cell.runs import SERVO_TOLERANCE, read_shear_run, run_compaction, run_shear, servo_error
+from cavefrag.shear_cell.setup import ShearCellSetup
 
-REPO = Path(__file__).resolve().parent.parent
+REPO = Path(__file__).resolve().parents[2]
 SIGMA_N_PA = 24.8e3
 pytestmark = pytest.mark.liggghts
 

@@ -1,6 +1,6 @@
-"""Handling-circuit devices between drawpoint and SAG-mill feed, and a flowsheet runner.
+"""Handling-circuit devices between drawpoint and SAG-mill feed (the flowsheet is in ``circuit``).
 
-Every device maps one 1-D PSD (retained mass fractions on a :class:`~cavefrag.psd.SizeGrid`) to
+Every device maps one 1-D PSD (retained mass fractions on a :class:`~cavefrag.comminution.psd.SizeGrid`) to
 another with the same mass: ``apply(grid, retained) -> retained``. Models, after Napier-Munn et al.
 (1996):
 
@@ -8,7 +8,7 @@ another with the same mass: ``apply(grid, retained) -> retained``. Models, after
   oversize (e.g. a rock breaker) before it rejoins the undersize.
 * :class:`Crusher`: Whiten (1972, 1974) / Andersen classification-breakage crusher model.
 * :class:`TransferPoint`, :class:`OreBin`, :class:`Stockpile`: drops broken by JK impact breakage at
-  E = g·H (:func:`cavefrag.breakage.impact_breakage`).
+  E = g·H (:func:`cavefrag.comminution.breakage.impact_breakage`).
 
 References: Whiten, W. J. (1972) The simulation of crushing plants with models developed using
 multiple spline regression, J. S. Afr. Inst. Min. Metall. 72, 257–264. Whiten, W. J. (1974) A matrix
@@ -21,16 +21,16 @@ from __future__ import annotations
 
 import math
 import numbers
-from collections.abc import Callable, Iterator, Mapping, Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
 from typing import Any, ClassVar, Protocol
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from cavefrag.breakage import OreBreakage, appearance_matrix, impact_breakage
-from cavefrag.energy import impact_specific_energy
-from cavefrag.psd import SizeGrid, check_psd
+from cavefrag.comminution.breakage import OreBreakage, appearance_matrix, impact_breakage
+from cavefrag.comminution.energy import impact_specific_energy
+from cavefrag.comminution.psd import SizeGrid, check_psd
 
 MASS_TOLERANCE = 1e-12
 """Largest mass a device may lose or gain (per unit feed mass) before it is an error."""
@@ -100,7 +100,7 @@ class Screen:
             for device in self.oversize:
                 stream = device.apply(grid, stream)
             over = mass * stream
-        return _conserve(under + over, float(feed.sum()), _label(self))
+        return conserve_mass(under + over, float(feed.sum()), _label(self))
 
 
 Grizzly = Screen
@@ -159,7 +159,7 @@ class Crusher:
         inside = np.zeros(grid.n)  # mass in the crushing zone, (I − BC) inside = F
         for j in range(grid.n):
             inside[j] = (feed[j] + bc[j, :j] @ inside[:j]) / diag[j]
-        return _conserve((1.0 - c) * inside, float(feed.sum()), _label(self))
+        return conserve_mass((1.0 - c) * inside, float(feed.sum()), _label(self))
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -226,112 +226,6 @@ class Stockpile(_Storage):
 
 
 # ---------------------------------------------------------------------------------------------
-# building from config and running
-
-
-_KEYS: dict[str, tuple[tuple[str, ...], dict[str, Any]]] = {
-    "screen": (("d50c_m", "alpha"), {"bypass": 0.0, "oversize": ()}),
-    "crusher": (("k1_m", "k2_m", "t10_pct"), {"k3": 2.3}),
-    "transfer": (("drop_height_m",), {"count": 1}),
-    "bin": ((), {"drop_height_m": 0.0}),
-    "stockpile": ((), {"drop_height_m": 0.0}),
-}
-"""Per type (grizzly = screen): required keys besides ``type``/``name``; optional keys, defaults."""
-
-
-def _kwargs(spec: Mapping[str, Any], kind: str) -> dict[str, Any]:
-    required, optional = _KEYS[kind]
-    label = f"{spec['type']} {spec['name']!r}" if "name" in spec else f"unnamed {spec['type']}"
-    allowed = ("name", *required, *optional)
-    for key in ("name", *required):
-        if key not in spec:
-            raise ValueError(f"{label}: missing key {key!r} (keys: {', '.join(allowed)})")
-    for key in spec:
-        if key != "type" and key not in allowed:
-            raise ValueError(f"{label}: unexpected key {key!r} (allowed: {', '.join(allowed)})")
-    return {**optional, **{k: v for k, v in spec.items() if k != "type"}}
-
-
-def _build_screen(spec: Mapping[str, Any], ore: OreBreakage) -> Screen:
-    kwargs = _kwargs(spec, "screen")
-    over = kwargs.pop("oversize")
-    if not isinstance(over, (list, tuple)):
-        raise ValueError(f"{spec['type']} {spec['name']!r}: oversize must be a list, got {over!r}")
-    return Screen(**kwargs, oversize=tuple(build_device(s, ore) for s in over))
-
-
-def _build_crusher(spec: Mapping[str, Any], ore: OreBreakage) -> Crusher:
-    return Crusher(**_kwargs(spec, "crusher"), ore=ore)
-
-
-def _build_transfer(spec: Mapping[str, Any], ore: OreBreakage) -> TransferPoint:
-    return TransferPoint(**_kwargs(spec, "transfer"), ore=ore)
-
-
-def _build_bin(spec: Mapping[str, Any], ore: OreBreakage) -> OreBin:
-    return OreBin(**_kwargs(spec, "bin"), ore=ore)
-
-
-def _build_stockpile(spec: Mapping[str, Any], ore: OreBreakage) -> Stockpile:
-    return Stockpile(**_kwargs(spec, "stockpile"), ore=ore)
-
-
-DEVICE_TYPES: dict[str, Callable[[Mapping[str, Any], OreBreakage], Device]] = {
-    "screen": _build_screen,
-    "grizzly": _build_screen,
-    "crusher": _build_crusher,
-    "transfer": _build_transfer,
-    "bin": _build_bin,
-    "stockpile": _build_stockpile,
-}
-"""Config type name → builder ``(spec, ore) -> Device``."""
-
-
-def build_device(spec: Mapping[str, Any], ore: OreBreakage) -> Device:
-    """One device from a config mapping: ``type``, ``name`` and the type's keys (``_KEYS``)."""
-    if not isinstance(spec, Mapping):
-        raise ValueError(f"device spec must be a mapping, got {spec!r}")
-    label = f"device {spec['name']!r}" if "name" in spec else "device spec"
-    if "type" not in spec:
-        raise ValueError(f"{label}: missing key 'type' (one of {', '.join(DEVICE_TYPES)})")
-    kind = spec["type"]
-    if not isinstance(kind, str) or kind not in DEVICE_TYPES:
-        raise ValueError(f"{label}: unknown device type {kind!r}; allowed types: {', '.join(DEVICE_TYPES)}")
-    return DEVICE_TYPES[kind](spec, ore)
-
-
-def build_flowsheet(specs: Sequence[Mapping[str, Any]], ore: OreBreakage) -> tuple[Device, ...]:
-    """Devices in flowsheet order; every name (oversize devices included) must be unique."""
-    if isinstance(specs, (str, bytes, Mapping)) or not isinstance(specs, Sequence):
-        raise ValueError(f"flowsheet must be a list of device specs, got {specs!r}")
-    devices = tuple(build_device(spec, ore) for spec in specs)
-    seen: set[str] = set()
-    for name in _names(devices):
-        if name in seen:
-            raise ValueError(f"duplicate device name {name!r} in flowsheet")
-        seen.add(name)
-    return devices
-
-
-def run_flowsheet(
-    grid: SizeGrid, feed: ArrayLike, devices: Sequence[Device]
-) -> list[tuple[str, NDArray[np.float64]]]:
-    """Apply ``devices`` in order: ``[(name, PSD after that device), …]`` (feed not included).
-
-    The feed and every output are checked; an output may differ from its input's mass by at most
-    ``MASS_TOLERANCE`` (then it is renormalised), else ``ValueError``.
-    """
-    psd = check_psd(feed, "feed")
-    if psd.shape != (grid.n,):
-        raise ValueError(f"feed must be a 1-D PSD with {grid.n} classes, got shape {psd.shape}")
-    out: list[tuple[str, NDArray[np.float64]]] = []
-    for device in devices:
-        psd = _conserve(device.apply(grid, psd), float(psd.sum()), f"device {device.name!r}")
-        out.append((device.name, psd))
-    return out
-
-
-# ---------------------------------------------------------------------------------------------
 # helpers
 
 
@@ -344,7 +238,7 @@ def _drops(
     psd = feed
     for _ in range(count):
         psd = impact_breakage(grid, psd, energy, device.ore)
-    return _conserve(psd, float(feed.sum()), _label(device))
+    return conserve_mass(psd, float(feed.sum()), _label(device))
 
 
 def _feed(grid: SizeGrid, retained: ArrayLike, device: Any) -> NDArray[np.float64]:
@@ -356,7 +250,7 @@ def _feed(grid: SizeGrid, retained: ArrayLike, device: Any) -> NDArray[np.float6
     return psd
 
 
-def _conserve(psd: ArrayLike, mass: float, label: str) -> NDArray[np.float64]:
+def conserve_mass(psd: ArrayLike, mass: float, label: str) -> NDArray[np.float64]:
     """Check ``psd`` keeps ``mass`` to ``MASS_TOLERANCE``; clip round-off negatives, renormalise."""
     out = np.asarray(psd, dtype=float)
     if not np.all(np.isfinite(out)):
@@ -370,10 +264,10 @@ def _conserve(psd: ArrayLike, mass: float, label: str) -> NDArray[np.float64]:
     return check_psd(out * (mass / total) if total != mass else out, f"{label} output")
 
 
-def _names(devices: Sequence[Device]) -> Iterator[str]:
+def device_names(devices: Sequence[Device]) -> Iterator[str]:
     for device in devices:
         yield device.name
-        yield from _names(getattr(device, "oversize", ()))
+        yield from device_names(getattr(device, "oversize", ()))
 
 
 def _label(device: Any) -> str:
@@ -421,7 +315,6 @@ def _number(
 
 
 __all__ = [
-    "DEVICE_TYPES",
     "MASS_TOLERANCE",
     "Crusher",
     "Device",
@@ -430,7 +323,4 @@ __all__ = [
     "Screen",
     "Stockpile",
     "TransferPoint",
-    "build_device",
-    "build_flowsheet",
-    "run_flowsheet",
 ]

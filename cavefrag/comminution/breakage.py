@@ -8,13 +8,14 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.interpolate import PchipInterpolator
 
-from cavefrag.energy import kwh_per_t_from_j_per_kg
-from cavefrag.psd import SizeGrid, retained_from_passing
+from cavefrag.comminution.energy import kwh_per_t_from_j_per_kg
+from cavefrag.comminution.psd import SizeGrid, retained_from_passing
 
 T_FAMILY_N = (2, 4, 25, 50, 75)
 """The t_n curves a t-family table gives besides t10 (passing Y/n, Y = parent size)."""
@@ -130,6 +131,23 @@ class OreBreakage:
 
     def __post_init__(self) -> None:
         _check_ab(self.a_pct, self.b_t_per_kwh)
+
+    @classmethod
+    def from_config(cls, ore: Mapping[str, Any]) -> OreBreakage:
+        """From the validated ``ore`` config section (A, b, t-family table, optional size effect)."""
+        table = ore["t_family"]
+        t_family = TFamily(
+            np.asarray(table["t10"], float), {n: np.asarray(table[f"t{n}"], float) for n in T_FAMILY_N}
+        )
+        size_effect = ore.get("size_effect", {})
+        shi_kojovic = size_effect.get("model", "none") == "shi_kojovic"
+        return cls(
+            a_pct=ore["a_pct"],
+            b_t_per_kwh=ore["b_t_per_kwh"],
+            t_family=t_family,
+            f_mat_kg_per_j_m=size_effect["f_mat_kg_per_j_m"] if shi_kojovic else None,
+            e_min_j_per_kg=size_effect.get("e_min_j_per_kg", 0.0),
+        )
 
     def t10_pct(self, specific_energy_j_per_kg: ArrayLike, size_m: ArrayLike) -> NDArray[np.float64]:
         """t10 (%) for the given specific energy (J/kg) and parent size (m), broadcast together."""

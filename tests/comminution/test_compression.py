@@ -9,8 +9,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from cavefrag import psd
-from cavefrag.compression import (
+from cavefrag.comminution import psd
+from cavefrag.comminution.compression import (
     HARDIN_MIN_SIZE_M,
     HardinParameters,
     breakage_potential,

@@ -15,7 +15,9 @@ Conventions (DESIGN §8), SI inside (sizes in metres):
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -193,6 +195,21 @@ def from_table(grid: SizeGrid, size_m: ArrayLike, retained: ArrayLike) -> NDArra
         raise ValueError("table needs at least two sizes")
     cdf = passing_at(table_grid, table, grid.upper_m)
     return discretise_cdf(grid, cdf)
+
+
+def grid_from_config(size_classes: Mapping[str, Any]) -> SizeGrid:
+    """The sieve series of the validated ``size_classes`` config section."""
+    return sieve_series(size_classes["top_m"], size_classes["bottom_m"], size_classes["ratio"])
+
+
+def primary_from_config(primary_psd: Mapping[str, Any], grid: SizeGrid) -> NDArray[np.float64]:
+    """The primary PSD of the validated ``primary_psd`` config section on ``grid``."""
+    p = primary_psd
+    if p["model"] == "rosin_rammler":
+        return rosin_rammler(grid, p["x50_m"], p["n"])
+    if p["model"] == "swebrec":
+        return swebrec(grid, p["x50_m"], p["xmax_m"], p["b"])
+    return from_table(grid, p["size_m"], p["retained"])
 
 
 def _positive(**values: float) -> None:

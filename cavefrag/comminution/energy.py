@@ -9,7 +9,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-STANDARD_GRAVITY_M_S2 = 9.80665
+from cavefrag.constants import STANDARD_GRAVITY_M_S2
+
 J_PER_KG_PER_KWH_PER_T = 3600.0  # 1 kWh/t = 3.6e6 J / 1000 kg
 
 

@@ -1,4 +1,4 @@
-"""Handling-circuit devices and flowsheet runner (cavefrag.circuit)."""
+"""Handling-circuit devices and flowsheet runner (cavefrag.comminution.devices and .circuit)."""
 
 from __future__ import annotations
 
@@ -9,20 +9,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from cavefrag.breakage import OreBreakage, TFamily
-from cavefrag.circuit import (
-    DEVICE_TYPES,
-    Crusher,
-    Grizzly,
-    OreBin,
-    Screen,
-    Stockpile,
-    TransferPoint,
-    build_device,
-    build_flowsheet,
-    run_flowsheet,
-)
-from cavefrag.psd import passing, rosin_rammler, sieve_series, size_at_passing
+from cavefrag.comminution.breakage import OreBreakage, TFamily
+from cavefrag.comminution.circuit import DEVICE_TYPES, build_device, build_flowsheet, run_flowsheet
+from cavefrag.comminution.devices import Crusher, Grizzly, OreBin, Screen, Stockpile, TransferPoint
+from cavefrag.comminution.psd import passing, rosin_rammler, sieve_series, size_at_passing
 
 TF = TFamily(
     np.array([10, 20, 30.0]),

@@ -4,11 +4,12 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import pandas as pd
 
-from cavefrag import attrition
+from cavefrag.shear_cell import attrition, lab
 
 PAPER = {"omega_hat": 0.03245, "omega_hat_se": 0.00027, "xi_b_study_xi": 0.0465, "xi_b_study_stress": 0.0393}
 """The paper's figures (§3.3) to compare with."""
@@ -101,17 +102,17 @@ def xi_b_summary(
     (measured at ``lab_sigma_pa``), so only the value at the lab's stress is a like-for-like
     back-calculation; the others show how ω̂ grows with σ_N.
     """
-    lab = attrition.lab_decay_rate(lab_strain, lab_fraction)
-    alpha, alpha_se = lab.rate, lab.rate_se
+    lab_fit = lab.lab_decay_rate(lab_strain, lab_fraction)
+    alpha, alpha_se = lab_fit.rate, lab_fit.rate_se
     study1 = fits[fits.study == "xi"]
     small = study1[study1.xi < 1.0]
     omega = float(small.omega_hat.mean())
     omega_se = float(np.sqrt(np.sum(small.omega_hat_se**2)) / len(small)) if len(small) else float("nan")
     spread = float((small.omega_hat.max() - small.omega_hat.min()) / omega) if len(small) else float("nan")
-    xi_b1, xi_b1_se = attrition.xi_b(alpha, omega, alpha_se, omega_se)
+    xi_b1, xi_b1_se = lab.xi_b(alpha, omega, alpha_se, omega_se)
     stress_rows = []
     for _, row in fits[fits.study == "stress"].sort_values("sigma_n_pa").iterrows():
-        value, se = attrition.xi_b(alpha, row.omega_hat, alpha_se, row.omega_hat_se)
+        value, se = lab.xi_b(alpha, row.omega_hat, alpha_se, row.omega_hat_se)
         run = runs[row.sigma_n_pa]
         stress_rows.append(
             {
@@ -159,3 +160,8 @@ def xi_b_summary(
             "K_n or the normalisation."
         ),
     }
+
+
+def shear_stresses_pa(shear: Mapping[str, Any]) -> list[float]:
+    """Every σ_N the two studies of the ``shear_cell`` section need (one DEM run each), ascending."""
+    return sorted({float(shear["study_xi"]["sigma_n_pa"]), *map(float, shear["study_stress"]["sigma_n_pa"])})

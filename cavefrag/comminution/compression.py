@@ -25,13 +25,15 @@ The PSD is then rotated about its largest size toward a fractal grading
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.special import expit
 
-from cavefrag.psd import SizeGrid, check_psd, discretise_cdf, passing, retained_from_passing
+from cavefrag.comminution.psd import SizeGrid, check_psd, discretise_cdf, passing, retained_from_passing
 
 HARDIN_MIN_SIZE_M = 0.074e-3
 """No. 200 sieve (m): Hardin's (1985) lower size limit of the breakage potential."""
@@ -80,6 +82,11 @@ class HardinParameters:
             raise ValueError(
                 f"void_ratio_exponent must be a finite number ≥ 0, got {self.void_ratio_exponent!r}"
             )
+
+    @classmethod
+    def from_config(cls, hardin: Mapping[str, Any]) -> HardinParameters:
+        """From the validated ``ore.hardin`` config section."""
+        return cls(**{name: hardin[name] for name in cls.__dataclass_fields__})
 
 
 def predicted_relative_breakage(

@@ -1,0 +1,165 @@
+"""Shear-stage histories: per-particle slip work per sample, stresses, energies and the energy balance.
+
+Each particle of a contact receives half of P_c Δt_sample; plate particles are not in the ensemble.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from cavefrag.constants import STANDARD_GRAVITY_M_S2
+from cavefrag.liggghts.dumps import DumpFrame
+from cavefrag.shear_cell.setup import SAMPLE_TYPE, ShearCellSetup
+from cavefrag.shear_cell.slipwork import slip_sample
+
+HISTORY_UNITS = {
+    "step": "1",
+    "time_s": "s",
+    "strain": "1",
+    "sigma_n_pa": "Pa",
+    "tau_pa": "Pa",
+    "gap_m": "m",
+    "particle_id": "1",
+    "radius_m": "m",
+    "mass_kg": "kg",
+    "slip_work_j": "J",
+    "slip_total_j": "J",
+    "damping_j": "J",
+    "elastic_j": "J",
+    "kinetic_j": "J",
+    "plate_work_j": "J",
+    "plate_normal_work_j": "J",
+}
+"""Unit of every :class:`ShearHistory` array, stored with it in HDF5."""
+
+
+@dataclass(frozen=True)
+class ShearHistory:
+    """Shear-stage histories at the samples k = 1..S (increments over the interval ending at sample k)."""
+
+    step: NDArray[np.int64]
+    time_s: NDArray[np.float64]
+    strain: NDArray[np.float64]  # Γ at the end of each interval (plate travel / gap)
+    sigma_n_pa: NDArray[np.float64]
+    tau_pa: NDArray[np.float64]
+    gap_m: NDArray[np.float64]
+    particle_id: NDArray[np.int64]  # sample particles only (plates excluded)
+    radius_m: NDArray[np.float64]
+    mass_kg: NDArray[np.float64]
+    slip_work_j: NDArray[np.float64]  # (S, P) per-particle slip work of each interval
+    slip_total_j: NDArray[np.float64]  # (S,) Σ_c P_c Δt over all contacts, plate contacts included
+    damping_j: NDArray[np.float64]  # (S,) estimated viscous dissipation of each interval
+    elastic_j: NDArray[np.float64]  # (S,) stored contact energy at the sample
+    kinetic_j: NDArray[np.float64]  # (S,) translational + rotational KE of the sample at the sample
+    plate_work_j: NDArray[np.float64]  # (S,) shear work τ·A·travel of each interval
+    plate_normal_work_j: NDArray[np.float64]  # (S,) work of the servo load (−F_z v_z) of each interval
+    gravity_work_j: float  # work of gravity on the sample over the shear stage
+
+    def energy_balance(self) -> dict[str, float]:
+        """Shear-stage energy budget (J): input work against slip, damping and stored energy change."""
+        plate = float(self.plate_work_j.sum())
+        slip = float(self.slip_total_j.sum())
+        damping = float(self.damping_j.sum())
+        stored = float(self.elastic_j[-1] - self.elastic_j[0] + self.kinetic_j[-1] - self.kinetic_j[0])
+        normal = float(self.plate_normal_work_j.sum())
+        return {
+            "plate_shear_work_j": plate,
+            "plate_normal_work_j": normal,
+            "gravity_work_j": self.gravity_work_j,
+            "slip_work_j": slip,
+            "damping_j": damping,
+            "stored_energy_change_j": stored,
+            "slip_fraction_of_plate_work": slip / plate if plate > 0 else float("nan"),
+            "unaccounted_j": plate + normal + self.gravity_work_j - slip - damping - stored,
+        }
+
+
+def _sorted_by_id(frame: DumpFrame) -> DumpFrame:
+    order = np.argsort(frame.column("id"), kind="stable")
+    return DumpFrame(frame.step, frame.box_m, frame.columns, frame.data[order])
+
+
+def shear_history(
+    atom_frames: list[DumpFrame],
+    contact_frames: list[DumpFrame],
+    stress_rows: NDArray[np.float64],
+    energy_rows: NDArray[np.float64],
+    setup: ShearCellSetup,
+    start_step: int,
+) -> ShearHistory:
+    """Combine the shear run's dumps and logs into per-sample histories (see :class:`ShearHistory`).
+
+    ``stress_rows`` are the ``fix ave/time`` rows (step, σ_N, τ, gap, v_z) averaged over each sample
+    interval, ``energy_rows`` (step, KE, rotational KE) at the samples; ``start_step`` is the step
+    the shear stage started from (the restart's).
+    """
+    atoms_by_step = {f.step: _sorted_by_id(f) for f in atom_frames}
+    stress_by_step = {int(r[0]): r for r in stress_rows}
+    energy_by_step = {int(r[0]): r for r in energy_rows}
+    steps = [f.step for f in contact_frames if f.step in atoms_by_step and f.step in stress_by_step]
+    if len(steps) < 3:
+        raise ValueError(f"need at least 3 common samples of atoms, contacts and stresses, got {len(steps)}")
+    contacts_by_step = {f.step: f for f in contact_frames}
+    first = atoms_by_step[steps[0]]
+    sample_rows = first.column("type").astype(int) == SAMPLE_TYPE
+    particle_id = first.column("id").astype(np.int64)[sample_rows]
+    dt_sample = setup.sample_every_steps * setup.timestep_s
+    area = setup.length_x_m * setup.length_y_m
+    n_s, n_p = len(steps), particle_id.size
+    slip_work = np.zeros((n_s, n_p))
+    slip_total, damping, elastic, kinetic = (np.zeros(n_s) for _ in range(4))
+    for k, step in enumerate(steps):
+        atoms = atoms_by_step[step]
+        if not np.array_equal(atoms.column("id").astype(np.int64)[sample_rows], particle_id):
+            raise ValueError(f"atom dump at step {step}: particles changed (dump_modify sort id expected)")
+        sample = slip_sample(atoms, contacts_by_step[step], setup)
+        per_atom = np.zeros(atoms.n_rows)
+        half = 0.5 * sample.power_w * dt_sample
+        np.add.at(per_atom, sample.i, half)
+        np.add.at(per_atom, sample.j, half)
+        slip_work[k] = per_atom[sample_rows]
+        slip_total[k] = sample.power_w.sum() * dt_sample
+        damping[k] = sample.damping_power_w.sum() * dt_sample
+        elastic[k] = sample.elastic_energy_j.sum()
+        kinetic[k] = energy_by_step[step][1:3].sum() if step in energy_by_step else np.nan
+    stress = np.array([stress_by_step[s] for s in steps])
+    step_arr = np.asarray(steps, dtype=np.int64)
+    travel = setup.plate_speed_m_s * setup.timestep_s * (step_arr - start_step)
+    strain_increment = np.diff(np.concatenate([[0.0], travel])) / stress[:, 3]
+    z_first = first.column("z")[sample_rows]
+    last = atoms_by_step[steps[-1]]
+    z_last = last.column("z")[sample_rows]
+    masses = first.column("mass")[sample_rows]
+    return ShearHistory(
+        step=step_arr,
+        time_s=(step_arr - start_step) * setup.timestep_s,
+        strain=np.cumsum(strain_increment),
+        sigma_n_pa=stress[:, 1],
+        tau_pa=stress[:, 2],
+        gap_m=stress[:, 3],
+        particle_id=particle_id,
+        radius_m=first.column("radius")[sample_rows],
+        mass_kg=masses,
+        slip_work_j=slip_work,
+        slip_total_j=slip_total,
+        damping_j=damping,
+        elastic_j=elastic,
+        kinetic_j=kinetic,
+        plate_work_j=-stress[:, 2] * area * setup.plate_speed_m_s * dt_sample,
+        plate_normal_work_j=-stress[:, 1] * area * stress[:, 4] * dt_sample,
+        gravity_work_j=float(np.sum(masses * STANDARD_GRAVITY_M_S2 * (z_first - z_last))),
+    )
+
+
+def history_datasets(history: ShearHistory) -> dict[str, tuple[np.ndarray, str]]:
+    """The HDF5 datasets of a history, each with its unit."""
+    return {name: (getattr(history, name), unit) for name, unit in HISTORY_UNITS.items()}
+
+
+def load_history(arrays: Mapping[str, np.ndarray], gravity_work_j: float = 0.0) -> ShearHistory:
+    """Rebuild a :class:`ShearHistory` from the arrays read back from HDF5."""
+    return ShearHistory(**{name: arrays[name] for name in HISTORY_UNITS}, gravity_work_j=gravity_work_j)
