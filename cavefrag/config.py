@@ -114,14 +114,10 @@ def _built(key: str, build: Callable[..., T], *args: Any) -> T:
         raise ConfigError(f"config key '{key}': {exc}") from exc
 
 
-DEM_KEYS_IGNORED = {"shear_cell": ("study_xi", "study_stress")}
-"""Keys of DEM sections that only post-processing uses (not part of the DEM hash)."""
+def config_hash(values: Mapping[str, Any]) -> str:
+    """Short SHA-256 (12 hex digits) of a JSON-serialisable mapping of config values, key order ignored.
 
-
-def dem_hash(cfg: Mapping[str, Any], sections: tuple[str, ...] = ("shear_cell", "numerics")) -> str:
-    """Short SHA-256 of the DEM-relevant config: changing an ore parameter never re-runs LIGGGHTS."""
-    relevant = {
-        name: {k: v for k, v in cfg[name].items() if k not in DEM_KEYS_IGNORED.get(name, ())}
-        for name in sections
-    }
-    return hashlib.sha256(json.dumps(relevant, sort_keys=True).encode()).hexdigest()[:12]
+    DEM results are keyed by the hash of exactly the values their rules receive as params (e.g.
+    :func:`cavefrag.shear_cell.setup.dem_params`), so an edit outside them never re-runs LIGGGHTS.
+    """
+    return hashlib.sha256(json.dumps(values, sort_keys=True).encode()).hexdigest()[:12]

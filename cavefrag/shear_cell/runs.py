@@ -20,7 +20,7 @@ SERVO_TOLERANCE = 0.05
 
 
 def run_compaction(
-    setup: ShearCellSetup, sigma_n_pa: float, workdir: str | Path, log_path: str | Path
+    setup: ShearCellSetup, sigma_n_pa: float, workdir: str | Path, log_path: str | Path, ranks: int = 1
 ) -> dict:
     """Build, fill, settle and load one sample to σ_N; writes ``compacted.restart`` in ``workdir``.
 
@@ -35,7 +35,7 @@ def run_compaction(
         workdir / "compact.in",
         render_template(TEMPLATE, "compact", deck_values(setup, sigma_n_pa, COMPACT_FILES)),
     )
-    result = run_liggghts(deck, workdir, log_path, ranks=setup.ranks)
+    result = run_liggghts(deck, workdir, log_path, ranks=ranks)
     inserted = check_inserted(result, setup.particles)
     stress = read_ave_time(workdir / COMPACT_FILES["stress_file"])
     tail = stress[-max(1, len(stress) // 5) :]
@@ -52,7 +52,12 @@ def run_compaction(
 
 
 def run_shear(
-    setup: ShearCellSetup, sigma_n_pa: float, gap_m: float, workdir: str | Path, log_path: str | Path
+    setup: ShearCellSetup,
+    sigma_n_pa: float,
+    gap_m: float,
+    workdir: str | Path,
+    log_path: str | Path,
+    ranks: int = 1,
 ):
     """Resume ``compacted.restart`` in ``workdir`` and shear to ``strain_target``; dumps go to ``post/``."""
     from cavefrag.liggghts.decks import render_template, write_deck
@@ -61,7 +66,7 @@ def run_shear(
     workdir = Path(workdir)
     values = deck_values(setup, sigma_n_pa, SHEAR_FILES, setup.shear_steps(gap_m))
     deck = write_deck(workdir / "shear.in", render_template(TEMPLATE, "shear", values))
-    return run_liggghts(deck, workdir, log_path, ranks=setup.ranks, output_dirs=["post"])
+    return run_liggghts(deck, workdir, log_path, ranks=ranks, output_dirs=["post"])
 
 
 def read_shear_run(setup: ShearCellSetup, workdir: str | Path, start_step: int) -> ShearHistory:

@@ -25,6 +25,44 @@ CONTACT_COLUMNS = ("id1", "id2", "fnx", "fny", "fnz", "ftx", "fty", "ftz", "hx",
 """Columns of the contact dump: c_pgl[13, 14, 16–25] of compute pair/gran/local."""
 
 
+DEM_CONFIG_KEYS: dict[str, tuple[str, ...]] = {
+    "shear_cell": (
+        "contact_model",
+        "kn_n_per_m",
+        "kt_ratio",
+        "restitution",
+        "friction",
+        "youngs_modulus_pa",
+        "poisson_ratio",
+        "density_kg_m3",
+        "particle_radius_m",
+        "radius_spread",
+        "plate_radius_m",
+        "length_x_m",
+        "length_y_m",
+        "particles",
+        "plate_speed_m_s",
+        "strain_target",
+        "sample_every_steps",
+        "servo_drag_n_s_per_m",
+        "settle_steps",
+        "ramp_steps",
+        "hold_steps",
+        "timestep_s",
+        "seed",
+    ),
+    "numerics": ("rayleigh_fraction", "timestep_fraction", "slip_tolerance"),
+}
+"""Whitelist of the config keys the shear-cell DEM runs read (and nothing else): the DEM rules get
+exactly these as params and the DEM results directory is keyed by their hash, so an edit of any
+other key (ξ lists, ore, circuit, MPI ranks) never re-runs LIGGGHTS."""
+
+
+def dem_params(cfg: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
+    """The DEM-relevant values of a validated config: ``{section: {key: value}}`` of DEM_CONFIG_KEYS."""
+    return {section: {k: cfg[section][k] for k in keys} for section, keys in DEM_CONFIG_KEYS.items()}
+
+
 @dataclass(frozen=True)
 class ShearCellSetup:
     """Validated shear-cell parameters (SI). Build with :meth:`from_config`."""
@@ -53,12 +91,12 @@ class ShearCellSetup:
     timestep_s: float
     rayleigh_fraction: float
     seed: int
-    ranks: int
     slip_tolerance: float
 
     @classmethod
-    def from_config(cls, shear: Mapping[str, Any], numerics: Mapping[str, Any]) -> ShearCellSetup:
-        """From the validated ``shear_cell`` and ``numerics`` config sections."""
+    def from_config(cls, dem: Mapping[str, Mapping[str, Any]]) -> ShearCellSetup:
+        """From the DEM parameters of a validated config, as :func:`dem_params` selects them."""
+        shear, numerics = dem["shear_cell"], dem["numerics"]
         fields = {k: shear[k] for k in cls.__dataclass_fields__ if k in shear and k != "timestep_s"}
         fields["kt_n_per_m"] = shear["kt_ratio"] * shear["kn_n_per_m"]
         fields["rayleigh_fraction"] = numerics["rayleigh_fraction"]

@@ -20,7 +20,7 @@ INJECTION = "0.5\nshell rm -rf /"
 @pytest.fixture(scope="module")
 def setup() -> ShearCellSetup:
     cfg = load_config(REPO / "config" / "ci.yaml")
-    return ShearCellSetup.from_config(cfg["shear_cell"], cfg["numerics"])
+    return ShearCellSetup.from_config({"shear_cell": cfg["shear_cell"], "numerics": cfg["numerics"]})
 
 
 def test_injection_in_config_is_rejected_before_any_deck(tmp_path):
@@ -90,4 +90,4 @@ def test_timestep_above_the_rayleigh_limit_is_refused_with_the_largest_allowed(s
         ValueError,
         match=r"timestep 0.0001 s exceeds 0.2 x the Rayleigh time .* largest allowed timestep is 9.9\d*e-06",
     ):
-        ShearCellSetup.from_config(shear, cfg["numerics"])
+        ShearCellSetup.from_config({"shear_cell": shear, "numerics": cfg["numerics"]})

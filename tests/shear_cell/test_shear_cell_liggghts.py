@@ -25,7 +25,7 @@ pytestmark = pytest.mark.liggghts
 def setup() -> ShearCellSetup:
     cfg = load_config(REPO / "config" / "ci.yaml")
     shear = cfg["shear_cell"] | {"strain_target": 1.5}
-    return ShearCellSetup.from_config(shear, cfg["numerics"])
+    return ShearCellSetup.from_config({"shear_cell": shear, "numerics": cfg["numerics"]})
 
 
 @pytest.fixture(scope="module")
@@ -80,7 +80,9 @@ def test_history_round_trips_through_hdf5_with_units_and_hash(sheared, tmp_path)
 def test_oversized_timestep_is_refused_before_running(setup, tmp_path):
     cfg = load_config(REPO / "config" / "ci.yaml")
     with pytest.raises(ValueError, match="largest allowed timestep"):
-        ShearCellSetup.from_config(cfg["shear_cell"] | {"timestep_s": 5e-5}, cfg["numerics"])
+        ShearCellSetup.from_config(
+            {"shear_cell": cfg["shear_cell"] | {"timestep_s": 5e-5}, "numerics": cfg["numerics"]}
+        )
     assert list(tmp_path.iterdir()) == []  # nothing was rendered or run
 
 
@@ -92,8 +94,8 @@ def test_unrefused_blow_up_fails_with_the_liggghts_error(setup, tmp_path):
 
 
 def test_two_ranks_give_a_valid_compaction(setup, tmp_path):
-    parallel = dataclasses.replace(setup, ranks=2, settle_steps=2000, ramp_steps=1000, hold_steps=1000)
-    compact = run_compaction(parallel, SIGMA_N_PA, tmp_path, tmp_path / "compact.log")
+    parallel = dataclasses.replace(setup, settle_steps=2000, ramp_steps=1000, hold_steps=1000)
+    compact = run_compaction(parallel, SIGMA_N_PA, tmp_path, tmp_path / "compact.log", ranks=2)
     assert compact["inserted"] == setup.particles
     assert "on 2 procs" in (tmp_path / "compact.log").read_text()
 

@@ -21,7 +21,10 @@ BOX = np.array([[0.0, 0.008], [0.0, 0.006], [0.0, 0.02]])
 @pytest.fixture(scope="module")
 def setup() -> ShearCellSetup:
     cfg = load_config(REPO / "config" / "ci.yaml")
-    return dataclasses.replace(ShearCellSetup.from_config(cfg["shear_cell"], cfg["numerics"]), friction=0.5)
+    return dataclasses.replace(
+        ShearCellSetup.from_config({"shear_cell": cfg["shear_cell"], "numerics": cfg["numerics"]}),
+        friction=0.5,
+    )
 
 
 def atoms(rows):

@@ -1,8 +1,11 @@
 # Annular shear cell (paper §3): compaction per σ_N -> shear run -> slip work -> attrition fits.
-from cavefrag.config import dem_hash
+from cavefrag.config import config_hash
+from cavefrag.shear_cell.setup import dem_params
 from cavefrag.shear_cell.study import shear_stresses_pa
 
-SHEAR_HASH = dem_hash(config)
+SHEAR_DEM = dem_params(config)  # exactly what the DEM rules read; their results are keyed by its hash
+SHEAR_HASH = config_hash(SHEAR_DEM)
+DEM_RANKS = config["shear_cell"]["ranks"]  # MPI ranks = the rule's threads (--cores/--set-threads obeyed)
 SHEAR_DIR = f"results/shear_cell/dem_{SHEAR_HASH}"
 SHEAR_SIGMAS = [f"{round(s):d}" for s in shear_stresses_pa(config["shear_cell"])]
 
@@ -12,13 +15,12 @@ rule shear_compact:
         restart=f"{SHEAR_DIR}/sigma_{{sigma}}Pa/compacted.restart",
         summary=f"{SHEAR_DIR}/sigma_{{sigma}}Pa/compact.json",
     params:
-        shear=config["shear_cell"],
-        numerics=config["numerics"],
+        dem=SHEAR_DEM,
     log:
         f"logs/shear_cell/dem_{SHEAR_HASH}/compact_{{sigma}}Pa.log",
     benchmark:
         f"results/shear_cell/benchmarks/compact_{SHEAR_HASH}_{{sigma}}Pa.tsv"
-    threads: config["shear_cell"]["ranks"]
+    threads: DEM_RANKS
     conda:
         "../envs/cavefrag.yaml"
     script:
@@ -33,14 +35,13 @@ rule shear_run:
         history=f"{SHEAR_DIR}/sigma_{{sigma}}Pa/history.h5",
         summary=f"{SHEAR_DIR}/sigma_{{sigma}}Pa/shear.json",
     params:
-        shear=config["shear_cell"],
-        numerics=config["numerics"],
+        dem=SHEAR_DEM,
         config_hash=SHEAR_HASH,
     log:
         f"logs/shear_cell/dem_{SHEAR_HASH}/shear_{{sigma}}Pa.log",
     benchmark:
         f"results/shear_cell/benchmarks/shear_{SHEAR_HASH}_{{sigma}}Pa.tsv"
-    threads: config["shear_cell"]["ranks"]
+    threads: DEM_RANKS
     conda:
         "../envs/cavefrag.yaml"
     script:

@@ -8,12 +8,14 @@ from cavefrag.shear_cell.setup import ShearCellSetup
 from cavefrag.tables import write_json
 
 log = log_to(snakemake.log[0])
-setup = ShearCellSetup.from_config(snakemake.params.shear, snakemake.params.numerics)
+setup = ShearCellSetup.from_config(snakemake.params.dem)
 sigma_n_pa = float(snakemake.wildcards.sigma)
 workdir = Path(snakemake.output.restart).parent
 log.info(
     "compacting %d particles at sigma_N = %.0f Pa, dt = %.3g s", setup.particles, sigma_n_pa, setup.timestep_s
 )
-summary = run_compaction(setup, sigma_n_pa, workdir, workdir / "compact.liggghts.log")
+summary = run_compaction(
+    setup, sigma_n_pa, workdir, workdir / "compact.liggghts.log", ranks=snakemake.threads
+)
 log.info("compacted: %s", summary)
 write_json(snakemake.output.summary, summary)

@@ -12,11 +12,13 @@ from cavefrag.shear_cell.setup import ShearCellSetup
 from cavefrag.tables import write_json
 
 log = log_to(snakemake.log[0])
-setup = ShearCellSetup.from_config(snakemake.params.shear, snakemake.params.numerics)
+setup = ShearCellSetup.from_config(snakemake.params.dem)
 sigma_n_pa = float(snakemake.wildcards.sigma)
 compact = json.loads(Path(snakemake.input.summary).read_text())
 workdir = Path(snakemake.input.restart).parent
-result = run_shear(setup, sigma_n_pa, compact["gap_m"], workdir, workdir / "shear.liggghts.log")
+result = run_shear(
+    setup, sigma_n_pa, compact["gap_m"], workdir, workdir / "shear.liggghts.log", ranks=snakemake.threads
+)
 log.info(
     "shear run: %d steps in %.1f s (%.3g atom-steps/s)",
     result.steps,
