@@ -6,6 +6,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.cavefrag-installed
 CORES ?= all
+# a mine file, or a base file followed by overlays: make run CONFIG="config/config.yaml config/ci.yaml"
 CONFIG ?= config/config.yaml
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 APT_PACKAGES := liggghts openmpi-bin python3-venv python3-pip
@@ -13,6 +14,7 @@ APT_PACKAGES := liggghts openmpi-bin python3-venv python3-pip
 .PHONY: run test lint system setup clean
 
 run: setup
+	$(BIN)/python -m cavefrag.validate $(CONFIG)
 	$(BIN)/snakemake --cores $(CORES) --configfile $(CONFIG)
 
 test: setup

@@ -1,10 +1,12 @@
-# cavefrag: cave back to mill. `snakemake --cores N [--configfile config/mines/<mine>.yaml]`
+# cavefrag: cave back to mill.
+#   snakemake --cores N                                   the default mine (config/config.yaml, set
+#                                                         by profiles/default)
+#   snakemake --cores N --configfile config/mines/<m>.yaml   another mine, on its own
+#   snakemake --cores N --configfile config/config.yaml config/ci.yaml   an explicit overlay
+# There is no `configfile:` directive: a mine file is never merged silently with another one.
 from snakemake.utils import min_version
 
 min_version("8.0")
-
-
-configfile: "config/config.yaml"
 
 
 report: "workflow/report/workflow.rst"

@@ -1,9 +1,18 @@
 """Load, validate and hash a mine config (each section's owner builds its own objects from it).
 
 The JSON Schema in ``workflow/schemas/config.schema.yaml`` is the one description of the config
-(types, units, ranges, defaults). Validation here is the same as in ``workflow/rules/common.smk``
-(``snakemake.utils.validate`` with defaults filled in) plus the checks a schema cannot express
-(K1 < K2, monotone t-family, a table PSD summing to 1, …). Every error names the key and value.
+(types, units, ranges, defaults). :func:`load_config` (files) and :func:`validate_workflow_config`
+(Snakemake's ``config``, from ``workflow/rules/common.smk``) run the same steps:
+
+1. every file is read strictly (:mod:`cavefrag.yaml_strict`: UTF-8, no duplicate keys) and several
+   files are merged in order exactly as Snakemake merges several ``--configfile`` (later file wins,
+   mappings merged recursively, lists replaced);
+2. the schema, with NaN/±inf refused everywhere (JSON Schema bounds compare false with NaN);
+3. the schema defaults are filled in by ``snakemake.utils.validate`` (as in the workflow) and
+   ``cave.nominal.void_ratio`` is derived from ``mine.bulk_porosity`` when it is not given;
+4. :func:`check_semantics`: the checks a schema cannot express (:mod:`cavefrag.config_checks`).
+
+Every error is a :class:`ConfigError` with one line naming the key and the value.
 """
 
 from __future__ import annotations
@@ -11,21 +20,29 @@ from __future__ import annotations
 import copy
 import hashlib
 import json
-from collections.abc import Callable, Mapping
+import math
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any, TypeVar
 
 import jsonschema
 import yaml
 
+from cavefrag import config_checks as checks
 from cavefrag.comminution import psd
 from cavefrag.comminution.breakage import OreBreakage
 from cavefrag.comminution.circuit import build_flowsheet
 from cavefrag.comminution.compression import HardinParameters
+from cavefrag.config_checks import MAX_SIZE_CLASSES, RESERVED_STAGES, size_class_count
+from cavefrag.yaml_strict import StrictYAMLError, read_yaml_strict
 
 REPO_ROOT = Path(__file__).resolve().parent.parent
 SCHEMA_PATH = REPO_ROOT / "workflow" / "schemas" / "config.schema.yaml"
-
+NO_CONFIGFILE = (
+    "no config file given: pass --configfile config/config.yaml (or config/mines/<mine>.yaml, "
+    "or a base file followed by overlays)"
+)
+_BOUNDS = frozenset({"minimum", "maximum", "exclusiveMinimum", "exclusiveMaximum"})
 
 T = TypeVar("T")
 
@@ -34,16 +51,47 @@ class ConfigError(ValueError):
     """A config value is missing, unknown, of the wrong type or out of range."""
 
 
-def load_config(path: str | Path) -> dict[str, Any]:
-    """Read a YAML config file, validate it, fill defaults and return it."""
-    path = Path(path)
+def read_config_file(path: str | Path) -> dict[str, Any]:
+    """One config file read strictly; its top level must be a mapping of sections."""
     try:
-        raw = yaml.safe_load(path.read_text())
-    except (OSError, yaml.YAMLError) as exc:
-        raise ConfigError(f"cannot read config {path}: {exc}") from exc
+        raw = read_yaml_strict(path)
+    except StrictYAMLError as exc:
+        raise ConfigError(str(exc)) from exc
     if not isinstance(raw, dict):
         raise ConfigError(f"config {path} must be a mapping of sections, got {type(raw).__name__}")
-    return validate_config(raw)
+    return raw
+
+
+def merge_config_files(paths: Sequence[str | Path]) -> dict[str, Any]:
+    """The files read strictly and merged in order as Snakemake merges several ``--configfile``."""
+    from snakemake.utils import update_config
+
+    if not paths:
+        raise ConfigError(NO_CONFIGFILE)
+    merged: dict[str, Any] = {}
+    for path in paths:
+        update_config(merged, read_config_file(path))
+    return merged
+
+
+def load_config(*paths: str | Path) -> dict[str, Any]:
+    """Read one or more YAML config files (merged in order, later wins), validate, fill defaults."""
+    return validate_config(merge_config_files(paths))
+
+
+def validate_workflow_config(config: dict[str, Any], configfiles: Sequence[str | Path]) -> None:
+    """Validate Snakemake's ``config`` in place (defaults filled); call from ``common.smk`` as
+    ``validate_workflow_config(config, workflow.configfiles)``.
+
+    Each config file is re-read strictly (Snakemake's own reader keeps the last of two equal keys);
+    the dict itself is what is validated, so ``--config`` overrides count. Raises :class:`ConfigError`
+    with the one-line message of :func:`load_config`.
+    """
+    if not configfiles:
+        raise ConfigError(NO_CONFIGFILE)
+    for path in configfiles:
+        read_config_file(path)
+    _validate_in_place(config)
 
 
 def load_schema() -> dict[str, Any]:
@@ -54,24 +102,33 @@ def load_schema() -> dict[str, Any]:
 def validate_config(config: Mapping[str, Any]) -> dict[str, Any]:
     """Validate ``config`` against the schema and the semantic rules; return a copy with defaults."""
     cfg = copy.deepcopy(dict(config))
+    _validate_in_place(cfg)
+    return cfg
+
+
+def _validate_in_place(cfg: dict[str, Any]) -> None:
     schema = load_schema()
     validator_cls = jsonschema.validators.validator_for(schema)
     error = jsonschema.exceptions.best_match(validator_cls(schema).iter_errors(cfg))
     if error is not None:
         raise ConfigError(_describe(error))
+    bad = checks.first_non_finite(cfg)
+    if bad is not None:
+        raise ConfigError(checks.non_finite_message(*bad))
     # fill defaults exactly as the Snakemake workflow does
     from snakemake.utils import validate
 
     validate(cfg, str(SCHEMA_PATH), set_default=True)
+    checks.derive_void_ratio(cfg)
     check_semantics(cfg)
-    return cfg
 
 
 def _describe(error: jsonschema.exceptions.ValidationError) -> str:
     key = _dotted(error.absolute_path) or "<top level>"
     value = error.instance
-    shown = "" if isinstance(value, dict | list) else f" = {value!r}"
-    return f"config key '{key}'{shown}: {error.message}"
+    if error.validator in _BOUNDS and isinstance(value, float) and not math.isfinite(value):
+        return checks.non_finite_message(key, value)  # not "inf is greater than the maximum of 100"
+    return f"{checks.key_value(key, value)}: {error.message}"
 
 
 def _dotted(path: Any) -> str:
@@ -85,8 +142,9 @@ def check_semantics(cfg: Mapping[str, Any]) -> None:
     """Checks the schema cannot express; raise :class:`ConfigError` naming key and value.
 
     Each section's owner builds its own objects (``from_config``); a failure is reported under the
-    section that holds the offending value.
+    key that holds the offending value. The size-class count is checked before any grid exists.
     """
+    _built("size_classes", checks.check_size_class_count, cfg["size_classes"])
     primary = cfg["primary_psd"]
     if primary["model"] == "swebrec" and primary["x50_m"] >= primary["xmax_m"]:
         raise ConfigError(
@@ -94,24 +152,45 @@ def check_semantics(cfg: Mapping[str, Any]) -> None:
             f"primary_psd.xmax_m = {primary['xmax_m']!r}"
         )
     grid = _built("size_classes", psd.grid_from_config, cfg["size_classes"])
-    for key in ("x50_m", "xmax_m"):
-        if key in primary and primary[key] >= grid.upper_m[0]:
-            raise ConfigError(
-                f"config key 'primary_psd.{key}' = {primary[key]!r}: must be below size_classes.top_m "
-                f"= {grid.upper_m[0]!r}"
-            )
+    _built("primary_psd", checks.check_primary_below_top, primary, float(grid.upper_m[0]))
     _built("primary_psd", psd.primary_from_config, primary, grid)
     _built("ore.hardin", HardinParameters.from_config, cfg["ore"]["hardin"])
     ore = _built("ore.t_family", OreBreakage.from_config, cfg["ore"])
+    _built("cave.nominal.void_ratio", checks.check_void_ratio, cfg)
+    _built("circuit.devices", checks.check_device_names, cfg["circuit"]["devices"])
     _built("circuit.devices", build_flowsheet, cfg["circuit"]["devices"], ore)
+    _built("attrition", checks.check_input_files, cfg)
 
 
 def _built(key: str, build: Callable[..., T], *args: Any) -> T:
-    """``build(*args)``, with a ``ValueError`` reported as a :class:`ConfigError` under ``key``."""
+    """``build(*args)``, with a ``ValueError`` reported as a :class:`ConfigError` under ``key``.
+
+    A message of :mod:`cavefrag.config_checks` already names its key and is passed on as it is.
+    """
     try:
         return build(*args)
     except ValueError as exc:
-        raise ConfigError(f"config key '{key}': {exc}") from exc
+        message = str(exc)
+        raise ConfigError(
+            message if message.startswith("config key '") else f"config key '{key}': {exc}"
+        ) from exc
+
+
+__all__ = [
+    "MAX_SIZE_CLASSES",
+    "NO_CONFIGFILE",
+    "RESERVED_STAGES",
+    "ConfigError",
+    "check_semantics",
+    "config_hash",
+    "load_config",
+    "load_schema",
+    "merge_config_files",
+    "read_config_file",
+    "size_class_count",
+    "validate_config",
+    "validate_workflow_config",
+]
 
 
 def config_hash(values: Mapping[str, Any]) -> str:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import tempfile
@@ -11,10 +12,12 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
+import yaml
 
 from cavefrag.comminution import psd
 
 PSD_COLUMNS = ("size_m", "retained", "passing")
+PACKAGE_DIR = Path(__file__).resolve().parent
 
 
 def write_psd_csv(path: str | Path, grid: psd.SizeGrid, retained: np.ndarray) -> None:
@@ -42,6 +45,11 @@ def write_json(path: str | Path, data: Mapping[str, Any]) -> None:
     _atomic_write(path, json.dumps(data, indent=2, sort_keys=False) + "\n")
 
 
+def write_yaml(path: str | Path, data: Mapping[str, Any]) -> None:
+    """Write a mapping as block-style YAML (key order kept), atomically."""
+    _atomic_write(path, yaml.safe_dump(dict(data), sort_keys=False, allow_unicode=True))
+
+
 def _atomic_write(path: str | Path, text: str) -> None:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -53,3 +61,18 @@ def _atomic_write(path: str | Path, text: str) -> None:
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+
+
+def file_record(path: str | Path) -> dict[str, str]:
+    """How an output names an input file: shareable, never an absolute machine path.
+
+    ``path`` relative to the working directory (or ``package:cavefrag/<…>`` for a file shipped in
+    the package, wherever it is installed) and the SHA-256 of its bytes, so a reader can tell
+    whether their copy is the same file.
+    """
+    resolved = Path(path).resolve()
+    if resolved.is_relative_to(PACKAGE_DIR):
+        name = f"package:cavefrag/{resolved.relative_to(PACKAGE_DIR).as_posix()}"
+    else:
+        name = Path(os.path.relpath(resolved, Path.cwd())).as_posix()
+    return {"path": name, "sha256": hashlib.sha256(resolved.read_bytes()).hexdigest()}

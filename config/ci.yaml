@@ -1,69 +1,16 @@
-# CI-sized config: the default example mine on a coarser size grid (ratio 2), for tests on 2 cores.
-# Every key and its unit is documented in config/README.md; numbers need a decimal point or exponent sign (1.0e+6, not 1e6).
+# CI-sized OVERLAY on the default mine, for tests on 2 cores. Not a mine on its own: give it after
+# the base file, which Snakemake (and cavefrag.config.load_config) merge in order, later file wins:
+#   snakemake --cores 2 --configfile config/config.yaml config/ci.yaml
+# Only the keys below differ from config/config.yaml: a coarser size grid and a small shear cell.
 mine:
   name: ci
-  description: "CI-sized copy of the default example mine"
-  rock_density_kg_m3: 2700.0
-  bulk_porosity: 0.35
-  draw_rate_t_per_day: 300.0
-  report_months: [6, 12]
+  description: "CI-sized overlay of the default example mine"
 
 size_classes:
-  top_m: 5.0
   bottom_m: 1.0e-3
   ratio: 2.0
 
-primary_psd:          # e.g. from an SRM or BCF study
-  model: rosin_rammler
-  x50_m: 0.6
-  n: 1.1
-
-ore:                  # JK drop-weight parameters (illustrative, A*b = 56: medium hardness)
-  a_pct: 62.0
-  b_t_per_kwh: 0.9
-  t_family:           # illustrative curves of the usual JK shape (cf. Napier-Munn et al. 1996)
-    t10: [10.0, 20.0, 30.0, 40.0, 50.0]
-    t2:  [35.0, 59.0, 76.0, 87.0, 94.0]
-    t4:  [21.0, 38.0, 53.0, 66.0, 77.0]
-    t25: [4.8, 9.8, 15.0, 20.5, 26.0]
-    t50: [2.7, 5.5, 8.5, 11.8, 15.2]
-    t75: [2.0, 4.0, 6.2, 8.6, 11.0]
-  size_effect:
-    model: none
-  hardin:
-    strength_pa: 3.0e+7
-    n_b: 1.0
-    void_ratio_ref: 0.6
-    void_ratio_exponent: 1.0
-    # D of the limiting grading F = (d/d_max)^(3-D). With D = 2.5 (the paper's value) the fractal
-    # line is barely finer than a broad caved-rock PSD on Hardin's log scale and caps B_r near
-    # 0.01, far below Hardin's prediction; crushed rock shows D of 2.5-2.9 (Turcotte 1986).
-    fractal_dimension: 2.8
-
-cave:
-  air_gap_m: 20.0
-  nominal:            # PLACEHOLDERS until the cave-sector DEM supplies element histories
-    shear_efficiency_xi: 0.05
-    normal_stress_pa: 1.0e+6
-    shear_strain: 4.0
-    octahedral_stress_pa: 4.0e+6
-    void_ratio: 0.55
-
-circuit:
-  devices:
-    - type: grizzly
-      name: grizzly
-      d50c_m: 1.0
-      alpha: 4.0
-      bypass: 0.02
-      oversize:
-        - {type: crusher, name: rock_breaker, k1_m: 0.6, k2_m: 1.1, k3: 2.3, t10_pct: 5.0}
-    - {type: bin, name: ore_pass, drop_height_m: 30.0}
-    - {type: crusher, name: gyratory, k1_m: 0.15, k2_m: 0.35, k3: 2.3, t10_pct: 8.0}
-    - {type: transfer, name: conveyors, drop_height_m: 3.0, count: 5}
-    - {type: stockpile, name: stockpile, drop_height_m: 20.0}
-
-shear_cell:           # CI-sized shear cell: few particles, short strain, quick compaction
+shear_cell:           # few particles, short strain, quick compaction
   particles: 300
   length_x_m: 0.008
   length_y_m: 0.006

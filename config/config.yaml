@@ -1,18 +1,14 @@
 # Default example mine for `make run` (illustrative values, not a real operation).
-# A mid-depth porphyry-copper block cave with moderately competent ore. Every key and its unit is
-# documented in config/README.md; numbers need a decimal point or exponent sign (1.0e+6, not 1e6).
+# A mid-depth porphyry-copper block cave with moderately competent ore. Keys left out take the
+# schema defaults listed with every key and unit in config/README.md; numbers need a decimal point
+# or an exponent sign (1.0e+6, not 1e6). config/ci.yaml is an overlay on this file.
 mine:
   name: example_cave
   description: "Illustrative mid-depth porphyry block cave (default example)"
   rock_density_kg_m3: 2700.0
-  bulk_porosity: 0.35
-  draw_rate_t_per_day: 300.0
-  report_months: [6, 12]
 
 size_classes:
   top_m: 5.0
-  bottom_m: 1.0e-4
-  ratio: 1.4142135623730951
 
 primary_psd:          # e.g. from an SRM or BCF study
   model: rosin_rammler
@@ -29,13 +25,8 @@ ore:                  # JK drop-weight parameters (illustrative, A*b = 56: mediu
     t25: [4.8, 9.8, 15.0, 20.5, 26.0]
     t50: [2.7, 5.5, 8.5, 11.8, 15.2]
     t75: [2.0, 4.0, 6.2, 8.6, 11.0]
-  size_effect:
-    model: none
   hardin:
     strength_pa: 3.0e+7
-    n_b: 1.0
-    void_ratio_ref: 0.6
-    void_ratio_exponent: 1.0
     # D of the limiting grading F = (d/d_max)^(3-D). With D = 2.5 (the paper's value) the fractal
     # line is barely finer than a broad caved-rock PSD on Hardin's log scale and caps B_r near
     # 0.01, far below Hardin's prediction; crushed rock shows D of 2.5-2.9 (Turcotte 1986).
@@ -44,11 +35,9 @@ ore:                  # JK drop-weight parameters (illustrative, A*b = 56: mediu
 cave:
   air_gap_m: 20.0
   nominal:            # PLACEHOLDERS until the cave-sector DEM supplies element histories
-    shear_efficiency_xi: 0.05
     normal_stress_pa: 1.0e+6
     shear_strain: 4.0
     octahedral_stress_pa: 4.0e+6
-    void_ratio: 0.55
 
 circuit:
   devices:

@@ -12,13 +12,11 @@ from cavefrag.config import ConfigError, load_config, validate_config
 from cavefrag.configdoc import key_table
 
 REPO = Path(__file__).resolve().parent.parent
-SHIPPED = sorted(
-    [
-        REPO / "config" / "config.yaml",
-        REPO / "config" / "ci.yaml",
-        *(REPO / "config" / "mines").glob("*.yaml"),
-    ]
-)
+SHIPPED = [
+    (REPO / "config" / "config.yaml",),
+    *((path,) for path in sorted((REPO / "config" / "mines").glob("*.yaml"))),
+    (REPO / "config" / "config.yaml", REPO / "config" / "ci.yaml"),  # ci.yaml is an overlay
+]
 
 
 @pytest.fixture(scope="module")
@@ -26,9 +24,9 @@ def base() -> dict:
     return yaml.safe_load((REPO / "config" / "config.yaml").read_text())
 
 
-@pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.name)
-def test_shipped_configs_are_valid(path):
-    cfg = load_config(path)
+@pytest.mark.parametrize("paths", SHIPPED, ids=lambda paths: "+".join(p.name for p in paths))
+def test_shipped_configs_are_valid(paths):
+    cfg = load_config(*paths)
     assert cfg["size_classes"]["ratio"] > 1.0
     assert cfg["mine"]["bulk_porosity"] > 0.0
 

@@ -1,30 +1,73 @@
-"""Real Snakemake runs of the whole chain on the CI config and on a second mine."""
+"""Real Snakemake runs, from the root of a copy of the repository exactly as the README runs them.
+
+The CI run is `snakemake --cores 2 --configfile config/config.yaml config/ci.yaml` (an explicit
+overlay); other mines are given alone. Dry runs (`-n`) on the finished CI run check that an edit
+re-runs only the rules it touches.
+"""
 
 from __future__ import annotations
 
 import json
+import re
 import shutil
 import subprocess
 import sys
 from pathlib import Path
 
+import matplotlib.image
 import numpy as np
 import pandas as pd
 import pytest
+import yaml
 
 from cavefrag.comminution import psd
-from cavefrag.config import load_config
+from cavefrag.config import config_hash, load_config
+from cavefrag.shear_cell.setup import dem_params
 from cavefrag.tables import read_psd_csv
 
 REPO = Path(__file__).resolve().parent.parent
 SNAKEMAKE = [sys.executable, "-m", "snakemake"]
+BASE, CI = "config/config.yaml", "config/ci.yaml"
+DEM_RULES = {"shear_compact", "shear_run"}
 pytestmark = pytest.mark.workflow
 
 
-def run_snakemake(workdir: Path, configfile: Path, *extra: str) -> subprocess.CompletedProcess:
-    command = [*SNAKEMAKE, "-s", str(REPO / "Snakefile"), "--directory", str(workdir)]
-    command += ["--configfile", str(configfile), "--cores", "2", *extra]
-    return subprocess.run(command, capture_output=True, text=True, check=False, timeout=600)
+def repo_copy(dest: Path) -> Path:
+    """The repository's files (tracked and new, not ignored) copied to ``dest``: a user's checkout."""
+    listed = subprocess.run(
+        ["git", "ls-files", "--cached", "--others", "--exclude-standard", "-z"],
+        cwd=REPO, capture_output=True, check=True,
+    ).stdout.decode().split("\0")  # fmt: skip
+    for name in filter(None, listed):
+        if (REPO / name).is_file():
+            (dest / name).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(REPO / name, dest / name)
+    return dest
+
+
+def snakemake(
+    root: Path, *args: str, configfiles: tuple[str, ...] = (BASE, CI)
+) -> subprocess.CompletedProcess:
+    """``snakemake <args> --configfile <files>`` in ``root`` (targets must come before --configfile)."""
+    command = [*SNAKEMAKE, *args]
+    if configfiles:
+        command += ["--configfile", *configfiles]
+    return subprocess.run(command, cwd=root, capture_output=True, text=True, check=False, timeout=900)
+
+
+def planned_jobs(done: subprocess.CompletedProcess) -> dict[str, int]:
+    """Rule → job count of a dry run's "Job stats" table ({} when there is nothing to do)."""
+    assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
+    text = done.stdout + done.stderr
+    if "Nothing to be done" in text:
+        return {}
+    table = text[text.index("Job stats:") :]
+    return {m[1]: int(m[2]) for m in re.finditer(r"^(\w+)\s+(\d+)$", table, re.M) if m[1] != "total"}
+
+
+def write_overlay(root: Path, name: str, data: dict) -> str:
+    (root / name).write_text(yaml.safe_dump(data))
+    return name
 
 
 def stage_names(cfg: dict) -> list[str]:
@@ -38,15 +81,20 @@ def stage_names(cfg: dict) -> list[str]:
 
 
 @pytest.fixture(scope="module")
-def ci_run(tmp_path_factory) -> tuple[Path, dict]:
-    workdir = tmp_path_factory.mktemp("ci")
-    done = run_snakemake(workdir, REPO / "config" / "ci.yaml")
+def ci_root(tmp_path_factory) -> Path:
+    root = repo_copy(tmp_path_factory.mktemp("ci_repo"))
+    done = snakemake(root, "--cores", "2")
     assert done.returncode == 0, done.stderr[-3000:]
-    return workdir / "results" / "ci", load_config(REPO / "config" / "ci.yaml")
+    return root
 
 
-def test_every_stage_csv_is_a_normalised_psd_getting_finer(ci_run):
-    results, cfg = ci_run
+@pytest.fixture(scope="module")
+def ci_results(ci_root) -> tuple[Path, dict]:
+    return ci_root / "results" / "ci", load_config(REPO / BASE, REPO / CI)
+
+
+def test_every_stage_csv_is_a_normalised_psd_getting_finer(ci_results):
+    results, cfg = ci_results
     previous = None
     for stage in stage_names(cfg):
         _, retained = read_psd_csv(results / "psd" / f"{stage}.csv")  # checks sum = 1, ≥ 0
@@ -58,8 +106,8 @@ def test_every_stage_csv_is_a_normalised_psd_getting_finer(ci_run):
     assert np.array_equal(sag, previous)
 
 
-def test_summary_matches_the_csvs(ci_run):
-    results, cfg = ci_run
+def test_summary_matches_the_csvs(ci_results):
+    results, cfg = ci_results
     summary = json.loads((results / "summary.json").read_text())
     assert list(summary) == [*stage_names(cfg), "sag_feed"]
     for stage in stage_names(cfg):
@@ -70,46 +118,173 @@ def test_summary_matches_the_csvs(ci_run):
     assert summary["sag_feed"]["percent_below_1mm"] > summary["primary"]["percent_below_1mm"]
 
 
-def test_chart_is_a_real_png(ci_run):
-    results, _ = ci_run
-    image = __import__("matplotlib.image").image.imread(results / "charts" / "cave_to_mill.png")
+def test_chart_is_a_real_png(ci_results):
+    results, _ = ci_results
+    image = matplotlib.image.imread(results / "charts" / "cave_to_mill.png")
     assert image.shape[0] > 400 and image.shape[1] > 600
     assert image[..., :3].std() > 0.05  # not a blank canvas
 
 
-def test_other_mine_gives_a_different_result(tmp_path, ci_run):
-    results, _ = ci_run
-    mine = REPO / "config" / "mines" / "shallow_weak.yaml"
-    done = run_snakemake(tmp_path, mine, "results/shallow_weak/summary.json")  # comminution chain only
+def test_the_overlay_run_saw_exactly_what_load_config_gives(ci_results):
+    results, cfg = ci_results
+    assert yaml.safe_load((results / "config_used.yaml").read_text()) == cfg
+    grid, _ = read_psd_csv(results / "psd" / "primary.csv")
+    assert grid.upper_m[0] == cfg["size_classes"]["top_m"] == 5.0  # from the base file
+    assert grid.upper_m[0] / grid.upper_m[1] == pytest.approx(2.0)  # from the overlay
+
+
+# -- a mine file stands on its own (never merged with config/config.yaml) -------------------------
+
+
+def mine_file(root: Path, name: str, drop: tuple[str, ...] = (), **sections) -> str:
+    """A mine file in ``root``: config/mines/shallow_weak.yaml minus ``drop`` sections, plus ``sections``."""
+    data = yaml.safe_load((REPO / "config" / "mines" / "shallow_weak.yaml").read_text())
+    for key in drop:
+        data.pop(key)
+    data.update(sections)
+    return write_overlay(root, name, data)
+
+
+def test_mine_file_without_size_classes_gets_the_schema_defaults(tmp_path):
+    root = repo_copy(tmp_path)
+    name = mine_file(root, "nogrid.yaml", drop=("size_classes",))
+    done = snakemake(root, "results/shallow_weak/psd/primary.csv", "results/shallow_weak/config_used.yaml",
+                     "--cores", "1", configfiles=(name,))  # fmt: skip
     assert done.returncode == 0, done.stderr[-3000:]
-    ours = json.loads((tmp_path / "results" / "shallow_weak" / "summary.json").read_text())
+    grid, _ = read_psd_csv(root / "results" / "shallow_weak" / "psd" / "primary.csv")
+    assert grid.upper_m[0] == 4.0  # the schema default, not the example mine's 5.0
+    used = yaml.safe_load((root / "results" / "shallow_weak" / "config_used.yaml").read_text())
+    assert used == load_config(root / name)
+
+
+def test_mine_file_without_a_name_is_refused_not_run_as_the_example(tmp_path):
+    root = repo_copy(tmp_path)
+    data = yaml.safe_load((REPO / "config" / "mines" / "shallow_weak.yaml").read_text())
+    del data["mine"]["name"]
+    name = write_overlay(root, "noname.yaml", data)
+    done = snakemake(root, "-n", configfiles=(name,))
+    assert done.returncode != 0
+    assert "config key 'mine': 'name' is a required property" in done.stdout + done.stderr
+    assert not (root / "results").exists()
+
+
+def test_table_psd_mine_runs_like_load_config_accepts_it(tmp_path):
+    root = repo_copy(tmp_path)
+    table = {"model": "table", "size_m": [2.0, 1.0, 0.5, 0.25, 0.1], "retained": [0.1, 0.3, 0.3, 0.2, 0.1]}
+    name = mine_file(root, "table.yaml", primary_psd=table)
+    cfg = load_config(root / name)  # accepted from Python …
+    done = snakemake(root, "results/shallow_weak/summary.json", "results/shallow_weak/config_used.yaml",
+                     "--cores", "1", configfiles=(name,))  # fmt: skip
+    assert done.returncode == 0, done.stderr[-3000:]  # … and by the workflow
+    used = yaml.safe_load((root / "results" / "shallow_weak" / "config_used.yaml").read_text())
+    assert used == cfg and "x50_m" not in used["primary_psd"]
+
+
+def test_other_mine_gives_a_different_result(ci_results, tmp_path):
+    results, _ = ci_results
+    root = repo_copy(tmp_path)
+    done = snakemake(root, "results/shallow_weak/summary.json", "--cores", "2",
+                     configfiles=("config/mines/shallow_weak.yaml",))  # fmt: skip
+    assert done.returncode == 0, done.stderr[-3000:]
+    ours = json.loads((root / "results" / "shallow_weak" / "summary.json").read_text())
     ci = json.loads((results / "summary.json").read_text())
     assert ours["drawpoint"]["p80_m"] < ci["drawpoint"]["p80_m"]  # finer primary, softer ore
 
 
-def test_bad_config_fails_before_any_job(tmp_path):
-    text = (REPO / "config" / "ci.yaml").read_text().replace("a_pct: 62.0", "a_pct: 162.0")
-    bad = tmp_path / "bad.yaml"
-    bad.write_text(text)
-    done = run_snakemake(tmp_path, bad)
+def test_results_path_of_another_mine_is_not_a_target(ci_root):
+    done = snakemake(ci_root, "results/foo/summary.json", "-n")
     assert done.returncode != 0
-    assert "162.0 is greater than the maximum of 100" in done.stderr + done.stdout
-    assert not (tmp_path / "results").exists()
+    assert "No rule to produce results/foo/summary.json" in done.stdout + done.stderr
+    assert not (ci_root / "results" / "foo").exists()
 
 
-def test_snakemake_lint_is_clean(tmp_path):
-    shutil.copy(REPO / "config" / "ci.yaml", tmp_path / "ci.yaml")
-    done = subprocess.run(
-        [*SNAKEMAKE, "-s", str(REPO / "Snakefile"), "--configfile", str(tmp_path / "ci.yaml"), "--lint"],
-        capture_output=True, text=True, check=False, cwd=REPO, timeout=300,
-    )  # fmt: skip
+# -- reruns: only what an edit touches --------------------------------------------------------------
+
+
+def test_finished_run_has_nothing_to_do(ci_root):
+    assert planned_jobs(snakemake(ci_root, "-n")) == {}
+
+
+def test_changing_the_xi_list_reruns_no_liggghts_rule(ci_root):
+    extra = write_overlay(ci_root, "xi.yaml", {"shear_cell": {"study_xi": {"xi": [0.002, 0.02, 0.2, 1.0]}}})
+    jobs = planned_jobs(snakemake(ci_root, "-n", configfiles=(BASE, CI, extra)))
+    assert "attrition_fits" in jobs and "shear_charts" in jobs
+    assert not DEM_RULES & set(jobs), jobs
+
+
+def test_changing_an_ore_or_circuit_value_reruns_no_liggghts_rule(ci_root):
+    ore = write_overlay(ci_root, "ore.yaml", {"ore": {"a_pct": 60.0}})
+    jobs = planned_jobs(snakemake(ci_root, "-n", configfiles=(BASE, CI, ore)))
+    assert {"cave_nominal", "circuit", "cave_to_mill"} <= set(jobs) and not DEM_RULES & set(jobs), jobs
+    devices = load_config(REPO / BASE)["circuit"]["devices"]
+    devices[2]["t10_pct"] = 9.0  # the gyratory
+    circuit = write_overlay(ci_root, "circuit.yaml", {"circuit": {"devices": devices}})
+    jobs = planned_jobs(snakemake(ci_root, "-n", configfiles=(BASE, CI, circuit)))
+    assert "circuit" in jobs and "cave_nominal" not in jobs and not DEM_RULES & set(jobs), jobs
+
+
+def test_changing_mpi_ranks_reruns_only_the_config_record(ci_root):
+    ranks = write_overlay(ci_root, "ranks.yaml", {"shear_cell": {"ranks": 2}})
+    assert set(planned_jobs(snakemake(ci_root, "-n", configfiles=(BASE, CI, ranks)))) == {
+        "config_used",
+        "all",
+    }
+
+
+def test_changing_the_contact_stiffness_reruns_the_dem(ci_root):
+    kn = write_overlay(ci_root, "kn.yaml", {"shear_cell": {"kn_n_per_m": 2000.0}})
+    jobs = planned_jobs(snakemake(ci_root, "-n", configfiles=(BASE, CI, kn)))
+    n_sigma = len(set(load_config(REPO / BASE)["shear_cell"]["study_stress"]["sigma_n_pa"]) | {24800.0})
+    assert jobs.get("shear_compact") == n_sigma and jobs.get("shear_run") == n_sigma, jobs
+    assert "cave_nominal" not in jobs and "circuit" not in jobs
+
+
+def test_mpi_ranks_follow_the_cores_snakemake_grants(tmp_path):
+    root = repo_copy(tmp_path)
+    ranks = write_overlay(root, "ranks.yaml", {"shear_cell": {"ranks": 2}})
+    dem_dir = (
+        Path("results/shear_cell") / f"dem_{config_hash(dem_params(load_config(REPO / BASE, REPO / CI)))}"
+    )
+    target = dem_dir / "sigma_24800Pa" / "compact.json"
+    done = snakemake(root, str(target), "--cores", "1", configfiles=(BASE, CI, ranks))
+    assert done.returncode == 0, done.stderr[-3000:]
+    log = (root / target.parent / "compact.liggghts.log").read_text()
+    assert " on 1 procs " in log and " on 2 procs " not in log  # --cores 1 caps ranks = threads
+
+
+# -- shareable outputs and clear errors --------------------------------------------------------------
+
+
+def test_outputs_name_no_machine_paths(ci_root):
+    for path in (ci_root / "results").rglob("*"):
+        if path.suffix in {".json", ".yaml", ".csv"}:
+            text = path.read_text()
+            assert str(ci_root) not in text and str(REPO) not in text and '"/' not in text, path
+    lab = json.loads((ci_root / "results" / "shear_cell" / "xi_b.json").read_text())["lab"]["csv"]
+    shipped = REPO / "cavefrag" / "data" / "bridgwater_extrudate_c_reconstructed.csv"
+    assert lab["path"] == "package:cavefrag/data/bridgwater_extrudate_c_reconstructed.csv"
+    assert lab["sha256"] == __import__("hashlib").sha256(shipped.read_bytes()).hexdigest()
+
+
+def test_bad_config_fails_before_any_job_with_one_line(tmp_path):
+    root = repo_copy(tmp_path)
+    bad = write_overlay(root, "bad.yaml", {"ore": {"a_pct": 162.0}})
+    done = snakemake(root, "--cores", "1", configfiles=(BASE, CI, bad))
+    assert done.returncode != 0
+    output = done.stdout + done.stderr
+    assert "config key 'ore.a_pct' = 162.0: 162.0 is greater than the maximum of 100" in output
+    assert "Failed validating" not in output  # no raw JSON-Schema dump
+    assert not (root / "results").exists()
+
+
+def test_snakemake_lint_is_clean(ci_root):
+    done = snakemake(ci_root, "--lint")
     assert done.returncode == 0, done.stdout + done.stderr
     assert "Lints for" not in done.stdout + done.stderr
 
 
-def test_shear_cell_branch_invariants(ci_run):
-    results, _ = ci_run
-    shear = results.parent / "shear_cell"
+def test_shear_cell_branch_invariants(ci_root):
+    shear = ci_root / "results" / "shear_cell"
     curves = pd.read_csv(shear / "attrition_curves.csv")
     for _, group in curves.groupby(["study", "xi", "sigma_n_pa"]):
         assert np.all((group.mean_m > 0.0) & (group.mean_m <= 1.0))
@@ -125,5 +300,4 @@ def test_shear_cell_branch_invariants(ci_run):
         summary["lab"]["alpha_b_per_strain"] / summary["study_xi"]["omega_hat"], rel=1e-12
     )
     for path in (shear / "attrition_vs_strain.png", shear / "stress_study.png"):
-        image = __import__("matplotlib.image").image.imread(path)
-        assert image[..., :3].std() > 0.05
+        assert matplotlib.image.imread(path)[..., :3].std() > 0.05

@@ -33,6 +33,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.special import expit
 
+from cavefrag import checks
 from cavefrag.comminution.psd import SizeGrid, check_psd, discretise_cdf, passing, retained_from_passing
 
 HARDIN_MIN_SIZE_M = 0.074e-3
@@ -75,13 +76,8 @@ class HardinParameters:
 
     def __post_init__(self) -> None:
         for name in ("strength_pa", "n_b", "void_ratio_ref"):
-            value = getattr(self, name)
-            if not np.isfinite(value) or value <= 0.0:
-                raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
-        if not np.isfinite(self.void_ratio_exponent) or self.void_ratio_exponent < 0.0:
-            raise ValueError(
-                f"void_ratio_exponent must be a finite number ≥ 0, got {self.void_ratio_exponent!r}"
-            )
+            checks.positive(name, getattr(self, name))
+        checks.non_negative("void_ratio_exponent", self.void_ratio_exponent)
 
     @classmethod
     def from_config(cls, hardin: Mapping[str, Any]) -> HardinParameters:
@@ -136,8 +132,7 @@ def fractal_shift(
     """
     psd = check_psd(retained, "retained")
     _check_classes(grid, psd)
-    if not np.isfinite(dimension) or not 0.0 < dimension < 3.0:
-        raise ValueError(f"dimension must be in (0, 3), got {dimension!r}")
+    checks.in_range("dimension", dimension, 0.0, 3.0, low_open=True, high_open=True)
     target = np.broadcast_to(np.asarray(target_relative_breakage, dtype=float), psd.shape[:-1])
     if not np.all(np.isfinite(target)) or np.any((target < 0.0) | (target > 1.0)):
         lo, hi = float(target.min()), float(target.max())

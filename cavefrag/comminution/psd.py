@@ -22,6 +22,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from cavefrag import checks
+
 SQRT2 = float(np.sqrt(2.0))
 PSD_SUM_TOLERANCE = 1e-9
 
@@ -67,11 +69,9 @@ def sieve_series(top_m: float, bottom_m: float, ratio: float = SQRT2) -> SizeGri
 
     ``top_m`` must exceed the largest fragment; everything passing the last sieve is the pan.
     """
-    for name, value in (("top_m", top_m), ("bottom_m", bottom_m), ("ratio", ratio)):
-        if not np.isfinite(value) or value <= 0.0:
-            raise ValueError(f"{name} must be a finite positive number, got {value!r}")
-    if ratio <= 1.0:
-        raise ValueError(f"ratio must be > 1, got {ratio!r}")
+    checks.positive("top_m", top_m)
+    checks.positive("bottom_m", bottom_m)
+    checks.number("ratio", ratio, low=1.0, low_open=True)
     if bottom_m >= top_m:
         raise ValueError(f"bottom_m ({bottom_m!r}) must be smaller than top_m ({top_m!r})")
     n_steps = int(np.ceil(np.log(top_m / bottom_m) / np.log(ratio) - 1e-9))
@@ -153,14 +153,16 @@ def discretise_cdf(grid: SizeGrid, cdf_at_upper: NDArray[np.float64]) -> NDArray
 
 def rosin_rammler(grid: SizeGrid, x50_m: float, n: float) -> NDArray[np.float64]:
     """Rosin–Rammler PSD, passing P(x) = 1 − exp(−ln2·(x/x50)^n) (Kuz–Ram form with median x50)."""
-    _positive(x50_m=x50_m, n=n)
+    checks.positive("x50_m", x50_m)
+    checks.positive("n", n)
     cdf = 1.0 - np.exp(-np.log(2.0) * (grid.upper_m / x50_m) ** n)
     return discretise_cdf(grid, cdf)
 
 
 def swebrec(grid: SizeGrid, x50_m: float, xmax_m: float, b: float) -> NDArray[np.float64]:
     """Swebrec PSD (Ouchterlony 2005): P(x) = 1 / (1 + [ln(xmax/x) / ln(xmax/x50)]^b) for x < xmax."""
-    _positive(x50_m=x50_m, xmax_m=xmax_m, b=b)
+    for name, value in (("x50_m", x50_m), ("xmax_m", xmax_m), ("b", b)):
+        checks.positive(name, value)
     if x50_m >= xmax_m:
         raise ValueError(f"swebrec x50_m ({x50_m!r}) must be smaller than xmax_m ({xmax_m!r})")
     x = np.minimum(grid.upper_m, xmax_m)
@@ -172,9 +174,8 @@ def swebrec(grid: SizeGrid, x50_m: float, xmax_m: float, b: float) -> NDArray[np
 
 def fractal(grid: SizeGrid, dmax_m: float, dimension: float = 2.5) -> NDArray[np.float64]:
     """Fractal (Turcotte 1986) grading F(d) = (d/dmax)^(3−D) for d ≤ dmax; D < 3."""
-    _positive(dmax_m=dmax_m, dimension=dimension)
-    if dimension >= 3.0:
-        raise ValueError(f"fractal dimension must be < 3, got {dimension!r}")
+    checks.positive("dmax_m", dmax_m)
+    checks.in_range("dimension", dimension, 0.0, 3.0, low_open=True, high_open=True)
     cdf = np.minimum(grid.upper_m / dmax_m, 1.0) ** (3.0 - dimension)
     return discretise_cdf(grid, cdf)
 
@@ -210,12 +211,6 @@ def primary_from_config(primary_psd: Mapping[str, Any], grid: SizeGrid) -> NDArr
     if p["model"] == "swebrec":
         return swebrec(grid, p["x50_m"], p["xmax_m"], p["b"])
     return from_table(grid, p["size_m"], p["retained"])
-
-
-def _positive(**values: float) -> None:
-    for name, value in values.items():
-        if not np.isfinite(value) or value <= 0.0:
-            raise ValueError(f"{name} must be a finite positive number, got {value!r}")
 
 
 def summary_statistics(grid: SizeGrid, retained: ArrayLike) -> dict[str, float]:

@@ -32,26 +32,9 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import curve_fit
 
+from cavefrag import checks
+
 NORMALISATIONS: tuple[str, ...] = ("kn_r2", "kn_r")
-
-
-# --------------------------------------------------------------------------------------------------------
-# Validation helpers
-# --------------------------------------------------------------------------------------------------------
-
-
-def _positive_scalar(name: str, value: float) -> float:
-    value_f = float(value)
-    if not math.isfinite(value_f) or value_f <= 0.0:
-        raise ValueError(f"{name} must be finite and > 0, got {value!r}")
-    return value_f
-
-
-def _non_negative_scalar(name: str, value: float) -> float:
-    value_f = float(value)
-    if not math.isfinite(value_f) or value_f < 0.0:
-        raise ValueError(f"{name} must be finite and ≥ 0, got {value!r}")
-    return value_f
 
 
 def _slip_work_2d(slip_work_j: ArrayLike) -> NDArray[np.float64]:
@@ -78,7 +61,7 @@ def _strain_for_work(
             f"strain must be 1-D with one value per sample interval (S = {work.shape[0]} from slip_work_j "
             f"of shape {work.shape}), got shape {gamma.shape}"
         )
-    gamma0 = _non_negative_scalar("initial_strain", initial_strain)
+    gamma0 = checks.non_negative("initial_strain", initial_strain)
     full = np.concatenate(([gamma0], gamma))
     if not np.all(np.isfinite(full)):
         raise ValueError(f"strain must be finite, got {float(gamma[~np.isfinite(gamma)][0])!r}")
@@ -107,7 +90,7 @@ def energy_scale(kn_n_per_m: float, radius_m: ArrayLike, normalisation: str = "k
     """
     if normalisation not in NORMALISATIONS:
         raise ValueError(f"normalisation must be one of {NORMALISATIONS}, got {normalisation!r}")
-    kn = _positive_scalar("kn_n_per_m", kn_n_per_m)
+    kn = checks.positive("kn_n_per_m", kn_n_per_m)
     radius = np.asarray(radius_m, dtype=float)
     if not np.all(np.isfinite(radius)) or np.any(radius <= 0.0):
         raise ValueError(f"radius_m must be finite and > 0 m, got min {float(np.min(radius))!r}")
@@ -132,7 +115,7 @@ def attritable_mass(slip_work_j: ArrayLike, xi: float, energy_scale: ArrayLike) 
         E_p per particle, shape (P,) or scalar, > 0 (see :func:`energy_scale`).
     """
     work = _slip_work_2d(slip_work_j)
-    xi_f = _positive_scalar("xi", xi)
+    xi_f = checks.positive("xi", xi)
     scale = np.asarray(energy_scale, dtype=float)
     if scale.ndim > 1 or (scale.ndim == 1 and scale.shape[0] != work.shape[1]):
         raise ValueError(
@@ -289,8 +272,8 @@ def attrition_per_joule(alpha_b: float, work_per_strain_j: float) -> float:
     equivalent; in the small-ξ limit k/w_Γ → ξ ⟨w_Γ,p/E_p⟩/⟨w_Γ,p⟩, a slip-work-weighted mean of ξ/E_p
     ("ξ/⟨E⟩-ish"; exactly ξ/E for a single radius and uniform work). Hence ξ_B = (α_B/w_Γ)/(k/(ξ w_Γ)).
     """
-    alpha = _non_negative_scalar("alpha_b", alpha_b)
-    work = _positive_scalar("work_per_strain_j", work_per_strain_j)
+    alpha = checks.non_negative("alpha_b", alpha_b)
+    work = checks.positive("work_per_strain_j", work_per_strain_j)
     return alpha / work
 
 
@@ -302,7 +285,7 @@ def attrition_per_specific_work(
     The specific slip work per unit strain is w_Γ/m (J/kg), m the mean particle mass; see
     :func:`attrition_per_joule` for the meaning and the DEM-side equivalent.
     """
-    mass = _positive_scalar("mean_particle_mass_kg", mean_particle_mass_kg)
+    mass = checks.positive("mean_particle_mass_kg", mean_particle_mass_kg)
     return attrition_per_joule(alpha_b, work_per_strain_j) * mass
 
 

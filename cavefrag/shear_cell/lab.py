@@ -14,12 +14,8 @@ import numpy as np
 import pandas as pd
 from numpy.typing import ArrayLike, NDArray
 
-from cavefrag.shear_cell.attrition import (
-    ExponentialFit,
-    _non_negative_scalar,
-    _positive_scalar,
-    fit_exponential,
-)
+from cavefrag import checks
+from cavefrag.shear_cell.attrition import ExponentialFit, fit_exponential
 
 LAB_STRAIN_COLUMN = "shear_strain"
 LAB_FRACTION_COLUMN = "fraction_retained_largest_sieve"
@@ -89,10 +85,10 @@ def xi_b(
     that the laboratory attrition per unit strain would need more than all of the DEM's slip work under that
     normalisation — a statement about K_n and E_i as much as about the material.
     """
-    alpha = _non_negative_scalar("alpha_b", alpha_b)
-    omega = _positive_scalar("omega_hat", omega_hat)
-    alpha_se = _non_negative_scalar("alpha_b_se", alpha_b_se)
-    omega_se = _non_negative_scalar("omega_hat_se", omega_hat_se)
+    alpha = checks.non_negative("alpha_b", alpha_b)
+    omega = checks.positive("omega_hat", omega_hat)
+    alpha_se = checks.non_negative("alpha_b_se", alpha_b_se)
+    omega_se = checks.non_negative("omega_hat_se", omega_hat_se)
     value = alpha / omega
     # ∂ξ_B/∂α_B = 1/ω̂, ∂ξ_B/∂ω̂ = −α_B/ω̂² (also valid for α_B = 0)
     return value, math.hypot(alpha_se / omega, alpha * omega_se / omega**2)

@@ -1,18 +1,16 @@
 # Illustrative deep, strong-ore block cave with a large air gap (not a real operation).
 # Coarse primary fragmentation, hard ore (A*b = 30), high cave stresses, 40 m air gap.
-# Every key and its unit is documented in config/README.md; numbers need a decimal point or exponent sign (1.0e+6, not 1e6).
+# A complete mine on its own: keys left out take the schema defaults listed with every key and
+# unit in config/README.md (never values of another mine). Numbers need a decimal point or an
+# exponent sign (1.0e+6, not 1e6).
 mine:
   name: deep_strong
   description: "Illustrative deep strong-ore cave, 1200 m below surface, large air gap"
   rock_density_kg_m3: 2750.0
   bulk_porosity: 0.35
-  draw_rate_t_per_day: 300.0
-  report_months: [6, 12]
 
 size_classes:
   top_m: 6.0
-  bottom_m: 1.0e-4
-  ratio: 1.4142135623730951
 
 primary_psd:          # e.g. from an SRM or BCF study
   model: rosin_rammler
@@ -29,13 +27,8 @@ ore:                  # JK drop-weight parameters (illustrative, A*b = 30: hard)
     t25: [4.8, 9.8, 15.0, 20.5, 26.0]
     t50: [2.7, 5.5, 8.5, 11.8, 15.2]
     t75: [2.0, 4.0, 6.2, 8.6, 11.0]
-  size_effect:
-    model: none
   hardin:
     strength_pa: 6.0e+7
-    n_b: 1.0
-    void_ratio_ref: 0.6
-    void_ratio_exponent: 1.0
     # D of the limiting grading F = (d/d_max)^(3-D). With D = 2.5 (the paper's value) the fractal
     # line is barely finer than a broad caved-rock PSD on Hardin's log scale and caps B_r near
     # 0.01, far below Hardin's prediction; crushed rock shows D of 2.5-2.9 (Turcotte 1986).
@@ -44,11 +37,9 @@ ore:                  # JK drop-weight parameters (illustrative, A*b = 30: hard)
 cave:
   air_gap_m: 40.0
   nominal:            # PLACEHOLDERS until the cave-sector DEM supplies element histories
-    shear_efficiency_xi: 0.05
     normal_stress_pa: 2.5e+6
     shear_strain: 3.0
     octahedral_stress_pa: 1.2e+7
-    void_ratio: 0.55
 
 circuit:
   devices:

@@ -7,24 +7,31 @@ import re
 from pathlib import Path
 
 import pytest
-import yaml
 
-from cavefrag.config import ConfigError, load_config, validate_config
+from cavefrag.config import ConfigError, load_config, merge_config_files, validate_config
 from cavefrag.liggghts.decks import Choice, DeckPath, format_slot, render, render_template, write_deck
-from cavefrag.shear_cell.setup import COMPACT_FILES, SHEAR_FILES, TEMPLATE, ShearCellSetup, deck_values
+from cavefrag.shear_cell.setup import (
+    COMPACT_FILES,
+    SHEAR_FILES,
+    TEMPLATE,
+    ShearCellSetup,
+    deck_values,
+    dem_params,
+)
 
 REPO = Path(__file__).resolve().parents[2]
+CI_FILES = (REPO / "config" / "config.yaml", REPO / "config" / "ci.yaml")  # base + CI overlay
 INJECTION = "0.5\nshell rm -rf /"
 
 
 @pytest.fixture(scope="module")
 def setup() -> ShearCellSetup:
-    cfg = load_config(REPO / "config" / "ci.yaml")
-    return ShearCellSetup.from_config({"shear_cell": cfg["shear_cell"], "numerics": cfg["numerics"]})
+    cfg = load_config(*CI_FILES)
+    return ShearCellSetup.from_config(dem_params(cfg))
 
 
 def test_injection_in_config_is_rejected_before_any_deck(tmp_path):
-    cfg = yaml.safe_load((REPO / "config" / "ci.yaml").read_text())
+    cfg = merge_config_files(CI_FILES)
     cfg["shear_cell"]["friction"] = INJECTION
     with pytest.raises(
         ConfigError, match=r"'shear_cell.friction' = '0.5\\nshell rm -rf /': .* is not of type 'number'"
@@ -84,7 +91,7 @@ def test_rendered_shear_cell_decks_are_complete(setup, section, files):
 
 
 def test_timestep_above_the_rayleigh_limit_is_refused_with_the_largest_allowed(setup):
-    cfg = load_config(REPO / "config" / "ci.yaml")
+    cfg = load_config(*CI_FILES)
     shear = copy.deepcopy(cfg["shear_cell"]) | {"timestep_s": 1e-4}
     with pytest.raises(
         ValueError,

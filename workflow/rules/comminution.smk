@@ -1,16 +1,17 @@
 # Comminution chain: primary PSD -> cave stages -> handling circuit -> SAG feed.
+# Each rule's params are exactly the config values its script reads.
 
 
 rule primary_psd:
     output:
-        psd="results/{mine}/psd/primary.csv",
+        psd=psd_csv("primary"),
     params:
         size_classes=config["size_classes"],
         primary_psd=config["primary_psd"],
     log:
-        "logs/{mine}/primary_psd.log",
+        f"{LOGS}/primary_psd.log",
     benchmark:
-        "results/{mine}/benchmarks/primary_psd.tsv"
+        f"{RESULTS}/benchmarks/primary_psd.tsv"
     threads: 1
     conda:
         "../envs/cavefrag.yaml"
@@ -20,20 +21,20 @@ rule primary_psd:
 
 rule cave_nominal:
     input:
-        primary="results/{mine}/psd/primary.csv",
+        primary=psd_csv("primary"),
     output:
-        impact="results/{mine}/psd/cave_impact.csv",
-        shear="results/{mine}/psd/cave_shear.csv",
-        drawpoint="results/{mine}/psd/drawpoint.csv",
-        energies="results/{mine}/cave_energies.json",
+        impact=psd_csv("cave_impact"),
+        shear=psd_csv("cave_shear"),
+        drawpoint=psd_csv("drawpoint"),
+        energies=f"{RESULTS}/cave_energies.json",
     params:
-        mine=config["mine"],
+        mine={k: config["mine"][k] for k in ("rock_density_kg_m3", "bulk_porosity")},
         ore=config["ore"],
         cave=config["cave"],
     log:
-        "logs/{mine}/cave_nominal.log",
+        f"{LOGS}/cave_nominal.log",
     benchmark:
-        "results/{mine}/benchmarks/cave_nominal.tsv"
+        f"{RESULTS}/benchmarks/cave_nominal.tsv"
     threads: 1
     conda:
         "../envs/cavefrag.yaml"
@@ -43,17 +44,17 @@ rule cave_nominal:
 
 rule circuit:
     input:
-        drawpoint="results/{mine}/psd/drawpoint.csv",
+        drawpoint=psd_csv("drawpoint"),
     output:
-        stages=[f"results/{{mine}}/psd/{stage}.csv" for stage in CIRCUIT_STAGES],
-        sag_feed="results/{mine}/psd/sag_feed.csv",
+        stages=[psd_csv(stage) for stage in CIRCUIT_STAGES],
+        sag_feed=psd_csv("sag_feed"),
     params:
-        ore=config["ore"],
+        ore=without("ore", "hardin"),
         devices=config["circuit"]["devices"],
     log:
-        "logs/{mine}/circuit.log",
+        f"{LOGS}/circuit.log",
     benchmark:
-        "results/{mine}/benchmarks/circuit.tsv"
+        f"{RESULTS}/benchmarks/circuit.tsv"
     threads: 1
     conda:
         "../envs/cavefrag.yaml"

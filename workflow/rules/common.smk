@@ -1,31 +1,35 @@
-# Config validation and input functions shared by every rule.
-from snakemake.utils import validate
+# Config validation and the names and paths every rule shares.
+from cavefrag.config import validate_workflow_config
+from cavefrag.config_checks import PRIMARY_STAGE
+from cavefrag.hybrid.products import CAVE_STAGES
 
-from cavefrag.config import SCHEMA_PATH, check_semantics
-
-
-validate(config, schema=str(SCHEMA_PATH))
-check_semantics(config)
+# The given --configfile(s) re-read strictly (UTF-8, no duplicate keys), validated with the same
+# one-line messages as cavefrag.config.load_config, schema defaults filled into `config` in place.
+validate_workflow_config(config, workflow.configfiles)
 
 MINE = config["mine"]["name"]
+RESULTS = f"results/{MINE}"  # a mine's outputs; the name comes from its own config file
+LOGS = f"logs/{MINE}"
 CIRCUIT_STAGES = [device["name"] for device in config["circuit"]["devices"]]
-STAGES = ["primary", "cave_impact", "cave_shear", "drawpoint", *CIRCUIT_STAGES]
-
-
-wildcard_constraints:
-    mine="[a-z][a-z0-9_]*",
+STAGES = [PRIMARY_STAGE, *CAVE_STAGES, *CIRCUIT_STAGES]
 
 
 def psd_csv(stage):
-    return f"results/{MINE}/psd/{stage}.csv"
+    return f"{RESULTS}/psd/{stage}.csv"
+
+
+def without(section, *keys):
+    """A config section minus keys the rule does not use (so editing them re-runs nothing)."""
+    return {k: v for k, v in config[section].items() if k not in keys}
 
 
 def all_outputs():
     return [
         *[psd_csv(stage) for stage in STAGES],
         psd_csv("sag_feed"),
-        f"results/{MINE}/charts/cave_to_mill.png",
-        f"results/{MINE}/summary.json",
+        f"{RESULTS}/charts/cave_to_mill.png",
+        f"{RESULTS}/summary.json",
+        f"{RESULTS}/config_used.yaml",
         *SHEAR_OUTPUTS,
     ]
 

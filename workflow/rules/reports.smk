@@ -3,23 +3,39 @@
 
 rule cave_to_mill:
     input:
-        stages=[f"results/{{mine}}/psd/{stage}.csv" for stage in STAGES],
+        stages=[psd_csv(stage) for stage in STAGES],
     output:
         chart=report(
-            "results/{mine}/charts/cave_to_mill.png",
+            f"{RESULTS}/charts/cave_to_mill.png",
             caption="../report/cave_to_mill.rst",
             category="Cave to mill",
         ),
-        summary="results/{mine}/summary.json",
+        summary=f"{RESULTS}/summary.json",
     params:
         stages=STAGES,
         description=config["mine"].get("description", config["mine"]["name"]),
     log:
-        "logs/{mine}/cave_to_mill.log",
+        f"{LOGS}/cave_to_mill.log",
     benchmark:
-        "results/{mine}/benchmarks/cave_to_mill.tsv"
+        f"{RESULTS}/benchmarks/cave_to_mill.tsv"
     threads: 1
     conda:
         "../envs/cavefrag.yaml"
     script:
         "../scripts/cave_to_mill.py"
+
+
+rule config_used:
+    output:
+        config=f"{RESULTS}/config_used.yaml",
+    params:
+        config=dict(config),
+    log:
+        f"{LOGS}/config_used.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/config_used.tsv"
+    threads: 1
+    conda:
+        "../envs/cavefrag.yaml"
+    script:
+        "../scripts/config_used.py"

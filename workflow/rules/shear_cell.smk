@@ -1,5 +1,6 @@
 # Annular shear cell (paper §3): compaction per σ_N -> shear run -> slip work -> attrition fits.
 from cavefrag.config import config_hash
+from cavefrag.shear_cell.lab import reference_lab_data_path
 from cavefrag.shear_cell.setup import dem_params
 from cavefrag.shear_cell.study import shear_stresses_pa
 
@@ -8,6 +9,8 @@ SHEAR_HASH = config_hash(SHEAR_DEM)
 DEM_RANKS = config["shear_cell"]["ranks"]  # MPI ranks = the rule's threads (--cores/--set-threads obeyed)
 SHEAR_DIR = f"results/shear_cell/dem_{SHEAR_HASH}"
 SHEAR_SIGMAS = [f"{round(s):d}" for s in shear_stresses_pa(config["shear_cell"])]
+SHEAR_STUDIES = {k: config["shear_cell"][k] for k in ("study_xi", "study_stress")}
+LAB_CSV = config["attrition"]["lab_data_csv"] or str(reference_lab_data_path())
 
 
 rule shear_compact:
@@ -51,13 +54,14 @@ rule shear_run:
 rule attrition_fits:
     input:
         histories=expand(f"{SHEAR_DIR}/sigma_{{sigma}}Pa/history.h5", sigma=SHEAR_SIGMAS),
+        lab=LAB_CSV,
     output:
         fits="results/shear_cell/attrition_fits.csv",
         curves="results/shear_cell/attrition_curves.csv",
         xi_b="results/shear_cell/xi_b.json",
     params:
-        shear=config["shear_cell"],
-        attrition=config["attrition"],
+        studies=SHEAR_STUDIES,
+        normalisation=config["attrition"]["normalisation"],
         config_hash=SHEAR_HASH,
     log:
         "logs/shear_cell/attrition_fits.log",
@@ -75,6 +79,7 @@ rule shear_charts:
         fits="results/shear_cell/attrition_fits.csv",
         curves="results/shear_cell/attrition_curves.csv",
         xi_b="results/shear_cell/xi_b.json",
+        lab=LAB_CSV,
     output:
         attrition=report(
             "results/shear_cell/attrition_vs_strain.png",
@@ -86,8 +91,6 @@ rule shear_charts:
             caption="../report/stress_study.rst",
             category="Shear cell",
         ),
-    params:
-        attrition=config["attrition"],
     log:
         "logs/shear_cell/shear_charts.log",
     benchmark:

@@ -3,6 +3,8 @@ title: cavefrag mine configuration
 description: >
   One mine's configuration. SI units unless a key's name says otherwise (kWh/t and % only where the
   JK breakage convention uses them). Unknown keys are errors. Defaults are filled in by the validator.
+  Every number must be finite (.nan and .inf are refused), a key may appear only once per mapping, and
+  files must be UTF-8.
 type: object
 additionalProperties: false
 required: [mine, primary_psd, ore, cave, circuit]
@@ -56,6 +58,7 @@ $defs:
       t10_pct: {type: number, exclusiveMinimum: 0, maximum: 100, description: "crusher breakage index t10 (%)"}
       drop_height_m: {type: number, minimum: 0, maximum: 200, description: "free-fall height at the transfer (required) or on filling a bin/stockpile (m), default 0"}
       count: {type: integer, minimum: 1, maximum: 100, description: "number of identical transfer points in series (-), default 1"}
+      appearance: {type: string, enum: [t1_knot, no_t1_knot], description: "crusher/transfer/bin/stockpile t-family convention; default ore.appearance.crushers (crusher) or ore.appearance.low_energy (others)"}
     allOf:
       - if: {properties: {type: {enum: [screen, grizzly]}}}
         then: {required: [d50c_m, alpha]}
@@ -105,7 +108,11 @@ properties:
 
   size_classes:
     type: object
-    description: the sieve series every PSD lives on
+    description: >
+      the sieve series every PSD lives on. At most 200 size classes (pan included), counted from
+      top_m, bottom_m and ratio before anything is allocated: the breakage models build n × n
+      matrices, measured ≈ 5 n² × 8 bytes per element and breakage event (1.6 MB at n = 200, ≈ 1.8 GB
+      for a chunk of 2048 cave elements; 14 000 classes would need ≈ 8 GB for one element).
     additionalProperties: false
     default: {}
     properties:
@@ -210,6 +217,19 @@ properties:
           void_ratio_ref: {type: number, exclusiveMinimum: 0, maximum: 5, default: 0.6, description: "reference void ratio e_ref (-)"}
           void_ratio_exponent: {type: number, minimum: 0, maximum: 10, default: 1.0, description: "void-ratio sensitivity κ (-)"}
           fractal_dimension: {type: number, minimum: 1.5, exclusiveMaximum: 3, default: 2.5, description: "limit grading F = (d/d_max)^(3−D) (-)"}
+      appearance:
+        type: object
+        additionalProperties: false
+        default: {}
+        description: >
+          t-family convention that rebuilds a broken parent's product from its t_n
+          (docs/t_family_conventions.md). t1_knot = t1 100 % at the parent size, natural cubic
+          spline in ln size and ln passing (what JK-style crusher calibrations assume);
+          no_t1_knot = power laws between the t_n, the t4–t2 law continued up to the parent size
+          (vanishing energy moves nothing out of a class)
+        properties:
+          crushers: {type: string, enum: [t1_knot, no_t1_knot], default: t1_knot, description: "convention of crushers and rock breakers (a device's own appearance key overrides it)"}
+          low_energy: {type: string, enum: [t1_knot, no_t1_knot], default: no_t1_knot, description: "convention of transfers, ore passes, bins, stockpiles and the cave's impact and shear"}
 
   cave:
     type: object
@@ -233,7 +253,7 @@ properties:
           normal_stress_pa: {type: number, minimum: 0, maximum: 1.0e+9, default: 1.0e+6, description: "σ in the shearing IMZ edge (Pa)"}
           shear_strain: {type: number, minimum: 0, maximum: 1000, default: 2.0, description: "Γ, total shear strain along the path (-)"}
           octahedral_stress_pa: {type: number, minimum: 0, maximum: 1.0e+10, default: 5.0e+6, description: "σ_oct in stagnant zones for Hardin compression (Pa)"}
-          void_ratio: {type: number, exclusiveMinimum: 0, maximum: 5, default: 0.55, description: "void ratio e of the caved rock (-)"}
+          void_ratio: {type: number, exclusiveMinimum: 0, maximum: 5, description: "void ratio e of the caved rock (-); default e = n/(1 − n) from mine.bulk_porosity n; if given it must agree with it within ± 0.005"}
 
   circuit:
     type: object
@@ -305,7 +325,7 @@ properties:
         type: [string, "null"]
         pattern: "^[A-Za-z0-9_./-]+$"
         default: null
-        description: "CSV with shear_strain, fraction_retained_largest_sieve; null = the shipped reconstruction of the paper's fit"
+        description: "CSV with shear_strain, fraction_retained_largest_sieve, relative to the working directory; read and checked at validation; null = the shipped reconstruction of the paper's fit"
       normalisation:
         type: string
         enum: [kn_r2, kn_r]

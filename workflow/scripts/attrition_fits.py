@@ -4,10 +4,10 @@ from cavefrag.liggghts.history import read_history
 from cavefrag.logsetup import log_to
 from cavefrag.shear_cell import lab
 from cavefrag.shear_cell.study import StudyRun, fit_table, xi_b_summary
-from cavefrag.tables import write_json
+from cavefrag.tables import file_record, write_json
 
 log = log_to(snakemake.log[0])
-shear, settings = snakemake.params.shear, snakemake.params.attrition
+studies = snakemake.params.studies
 runs = {}
 for path in snakemake.input.histories:
     arrays, attrs = read_history(path, expected_hash=snakemake.params.config_hash)
@@ -20,15 +20,14 @@ for path in snakemake.input.histories:
         arrays["mass_kg"],
         float(attrs["kn_n_per_m"]),
     )
-plan = [("xi", float(xi), float(shear["study_xi"]["sigma_n_pa"])) for xi in shear["study_xi"]["xi"]]
+plan = [("xi", float(xi), float(studies["study_xi"]["sigma_n_pa"])) for xi in studies["study_xi"]["xi"]]
 plan += [
-    ("stress", float(shear["study_stress"]["xi"]), float(s)) for s in shear["study_stress"]["sigma_n_pa"]
+    ("stress", float(studies["study_stress"]["xi"]), float(s)) for s in studies["study_stress"]["sigma_n_pa"]
 ]
-fits, curves = fit_table(runs, plan, settings["normalisation"])
-lab_path = settings["lab_data_csv"] or lab.reference_lab_data_path()
-lab_strain, lab_fraction = lab.read_lab_data(lab_path)
-summary = xi_b_summary(fits, runs, lab_strain, lab_fraction, float(shear["study_xi"]["sigma_n_pa"]))
-summary["lab"]["csv"] = str(lab_path)
+fits, curves = fit_table(runs, plan, snakemake.params.normalisation)
+lab_strain, lab_fraction = lab.read_lab_data(snakemake.input.lab)
+summary = xi_b_summary(fits, runs, lab_strain, lab_fraction, float(studies["study_xi"]["sigma_n_pa"]))
+summary["lab"]["csv"] = file_record(snakemake.input.lab)
 log.info("fits:\n%s", fits.to_string())
 fits.to_csv(snakemake.output.fits, index=False)
 curves.to_csv(snakemake.output.curves, index=False)

@@ -1,0 +1,180 @@
+"""Config checks a JSON Schema cannot express; each raises ``ValueError`` naming the key and the value.
+
+:mod:`cavefrag.config` runs them (and turns the ``ValueError`` into its ``ConfigError``). Messages have
+the form ``config key 'ore.a_pct' = nan: must be a finite number``.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+from cavefrag.hybrid.products import CAVE_STAGES
+
+PRIMARY_STAGE = "primary"
+SAG_FEED_STAGE = "sag_feed"
+RESERVED_STAGES: tuple[str, ...] = (PRIMARY_STAGE, *CAVE_STAGES, SAG_FEED_STAGE)
+"""Workflow stage names besides the devices': a device of one of these names would overwrite that
+stage's PSD CSV and summary entry, so they are refused as device names."""
+
+MAX_SIZE_CLASSES = 200
+"""Most size classes (pan included) a sieve series may have. The breakage models build n × n
+product-passing and appearance matrices: measured peak ≈ 5 n² float64 (8 B) for one element per
+breakage event and ≈ 2.7 n² per element for the 2048-element chunks of
+:func:`cavefrag.comminution.breakage.impact_breakage`. At n = 200 that is 1.6 MB for one element and
+≈ 1.8 GB for a full chunk; 14 000 classes would need ≈ 8 GB for a single element. 200 classes is also
+the longest table the schema accepts and spans 4 m to 0.23 mm even at the finest ratio (1.05)."""
+
+VOID_RATIO_TOLERANCE = 0.005
+"""Largest accepted |e − n/(1 − n)| between ``cave.nominal.void_ratio`` e and ``mine.bulk_porosity`` n:
+half a unit in the second decimal, so e may be written rounded to two decimals."""
+
+
+def key_value(key: str, value: Any) -> str:
+    """``config key 'key' = value`` (the value left out for sections and lists)."""
+    shown = "" if isinstance(value, dict | list) else f" = {value!r}"
+    return f"config key '{key}'{shown}"
+
+
+def leaves(node: Any, prefix: str = "") -> Iterator[tuple[str, Any]]:
+    """``(dotted key, value)`` of every scalar below ``node``; list items as ``key[i]``."""
+    if isinstance(node, Mapping):
+        for key, value in node.items():
+            yield from leaves(value, f"{prefix}.{key}" if prefix else str(key))
+    elif isinstance(node, list | tuple):
+        for index, value in enumerate(node):
+            yield from leaves(value, f"{prefix}[{index}]")
+    else:
+        yield prefix, node
+
+
+def first_non_finite(config: Mapping[str, Any]) -> tuple[str, float] | None:
+    """The first NaN or ±inf number in ``config`` (JSON Schema bounds compare false with NaN)."""
+    for key, value in leaves(config):
+        if isinstance(value, float) and not math.isfinite(value):
+            return key, value
+    return None
+
+
+def non_finite_message(key: str, value: float) -> str:
+    return f"{key_value(key, value)}: must be a finite number"
+
+
+def size_class_count(size_classes: Mapping[str, Any]) -> int:
+    """Number of classes (pan included) of :func:`cavefrag.comminution.psd.sieve_series`, from logs only.
+
+    Nothing is allocated, and a ``bottom_m`` so small that ``top_m / bottom_m`` overflows still counts.
+    """
+    top, bottom, ratio = (float(size_classes[k]) for k in ("top_m", "bottom_m", "ratio"))
+    if not (top > 0.0 and bottom > 0.0 and ratio > 1.0):
+        raise ValueError(f"size class count needs top_m, bottom_m > 0 and ratio > 1, got {size_classes}")
+    quotient = top / bottom
+    span = math.log(quotient) if math.isfinite(quotient) else math.log(top) - math.log(bottom)
+    return max(math.ceil(span / math.log(ratio) - 1e-9), 0) + 1
+
+
+def check_size_class_count(size_classes: Mapping[str, Any]) -> None:
+    count = size_class_count(size_classes)
+    if count > MAX_SIZE_CLASSES:
+        raise ValueError(
+            f"{key_value('size_classes.bottom_m', size_classes['bottom_m'])}: gives {count} size classes "
+            f"from top_m = {size_classes['top_m']!r} at ratio = {size_classes['ratio']!r}, more than the "
+            f"limit of {MAX_SIZE_CLASSES} (raise bottom_m or ratio)"
+        )
+
+
+def check_primary_below_top(primary: Mapping[str, Any], top_m: float) -> None:
+    """Every primary size must lie below the top sieve (else its excess would sit in the top class)."""
+    for key in ("x50_m", "xmax_m"):
+        if key in primary and primary[key] >= top_m:
+            raise ValueError(
+                f"{key_value(f'primary_psd.{key}', primary[key])}: must be below size_classes.top_m "
+                f"= {top_m!r}"
+            )
+    sizes = primary.get("size_m", []) if primary.get("model") == "table" else []
+    for index, size in enumerate(sizes):
+        if size > top_m:
+            raise ValueError(
+                f"{key_value(f'primary_psd.size_m[{index}]', size)}: must not exceed size_classes.top_m "
+                f"= {top_m!r} (the excess would be lumped into the top class)"
+            )
+
+
+def check_device_names(
+    devices: Sequence[Mapping[str, Any]], prefix: str = "circuit.devices", seen: dict[str, str] | None = None
+) -> None:
+    """Device names (oversize devices included) are unique and none is a workflow stage."""
+    seen = {} if seen is None else seen
+    for index, spec in enumerate(devices):
+        key, name = f"{prefix}[{index}].name", spec.get("name")
+        if name in RESERVED_STAGES:
+            raise ValueError(
+                f"{key_value(key, name)}: is the name of a workflow stage "
+                f"(reserved: {', '.join(RESERVED_STAGES)})"
+            )
+        if name in seen:
+            raise ValueError(f"{key_value(key, name)}: duplicate device name (first used at {seen[name]})")
+        seen[str(name)] = key
+        check_device_names(spec.get("oversize", []), f"{prefix}[{index}].oversize", seen)
+
+
+def void_ratio_from_porosity(porosity: float) -> float:
+    """Void ratio e = n / (1 − n) of a granular mass of porosity n."""
+    return porosity / (1.0 - porosity)
+
+
+def derive_void_ratio(config: dict[str, Any]) -> None:
+    """Fill ``cave.nominal.void_ratio`` from ``mine.bulk_porosity`` when it is absent (in place)."""
+    nominal = config["cave"]["nominal"]
+    if "void_ratio" not in nominal:
+        nominal["void_ratio"] = void_ratio_from_porosity(config["mine"]["bulk_porosity"])
+
+
+def check_void_ratio(config: Mapping[str, Any]) -> None:
+    """A given ``cave.nominal.void_ratio`` must agree with ``mine.bulk_porosity``."""
+    given = config["cave"]["nominal"].get("void_ratio")
+    porosity = config["mine"]["bulk_porosity"]
+    derived = void_ratio_from_porosity(porosity)
+    if given is not None and abs(given - derived) > VOID_RATIO_TOLERANCE:
+        raise ValueError(
+            f"{key_value('cave.nominal.void_ratio', given)}: inconsistent with mine.bulk_porosity = "
+            f"{porosity!r}, which gives e = n/(1 − n) = {derived:.4f} "
+            f"(tolerance ± {VOID_RATIO_TOLERANCE:g}); leave cave.nominal.void_ratio out to derive it"
+        )
+
+
+def _lab_data(path: Path) -> object:
+    from cavefrag.shear_cell.lab import read_lab_data  # pandas and scipy only when a file is named
+
+    return read_lab_data(path)
+
+
+INPUT_FILES: dict[tuple[str, ...], Callable[[Path], object]] = {
+    ("attrition", "lab_data_csv"): _lab_data,
+}
+"""Every config key naming an input file (``None`` = none given) → a reader that raises ``ValueError``
+on bad content. A new file key must be added here to be checked at validation."""
+
+
+def check_input_files(config: Mapping[str, Any]) -> None:
+    """Each named input file exists (relative to the working directory), is readable and parses."""
+    for keys, read in INPUT_FILES.items():
+        node: Any = config
+        for part in keys:
+            node = node.get(part) if isinstance(node, Mapping) else None
+        if node is None:
+            continue
+        key, path = ".".join(keys), Path(node)
+        if not path.exists():
+            raise ValueError(
+                f"{key_value(key, node)}: no such file (relative to the working directory {Path.cwd()})"
+            )
+        if not path.is_file() or not os.access(path, os.R_OK):
+            raise ValueError(f"{key_value(key, node)}: not a readable file")
+        try:
+            read(path)
+        except ValueError as exc:
+            raise ValueError(f"{key_value(key, node)}: {exc}") from exc

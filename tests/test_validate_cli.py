@@ -1,0 +1,38 @@
+"""`python -m cavefrag.validate`, the check `make run` runs before Snakemake (as a user meets it)."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parent.parent
+
+
+def validate(*paths: str | Path) -> subprocess.CompletedProcess:
+    command = [sys.executable, "-m", "cavefrag.validate", *map(str, paths)]
+    return subprocess.run(command, cwd=REPO, capture_output=True, text=True, check=False, timeout=60)
+
+
+def test_shipped_configs_pass():
+    for files in (["config/config.yaml"], ["config/config.yaml", "config/ci.yaml"],
+                  ["config/mines/deep_strong.yaml"], ["config/mines/shallow_weak.yaml"]):  # fmt: skip
+        done = validate(*files)
+        assert done.returncode == 0 and done.stdout.startswith("config ok: mine"), done.stderr
+
+
+def test_non_utf8_file_gives_one_line_naming_the_file_not_a_traceback(tmp_path):
+    bad = tmp_path / "latin1.yaml"
+    bad.write_bytes((REPO / "config" / "config.yaml").read_bytes().replace(b"example_cave", b"caf\xe9"))
+    done = validate(bad)
+    assert done.returncode == 1
+    assert done.stderr.strip().splitlines() == [
+        f"config error: cannot read config {bad}: not UTF-8 at byte {bad.read_bytes().index(0xE9)} "
+        "(0xe9, invalid continuation byte); save the file as UTF-8"
+    ]
+
+
+def test_overlay_alone_is_not_a_mine():
+    done = validate("config/ci.yaml")
+    assert done.returncode == 1
+    assert "config error: config key '<top level>': 'primary_psd' is a required property" in done.stderr

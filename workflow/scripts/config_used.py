@@ -1,0 +1,8 @@
+"""The validated config every rule of this run saw (the given file(s) plus schema defaults)."""
+
+from cavefrag.logsetup import log_to
+from cavefrag.tables import write_yaml
+
+log = log_to(snakemake.log[0])
+write_yaml(snakemake.output.config, snakemake.params.config)
+log.info("config of mine %r written", snakemake.params.config["mine"]["name"])
