@@ -34,10 +34,9 @@ from cavefrag.comminution.breakage import OreBreakage
 from cavefrag.comminution.circuit import build_flowsheet
 from cavefrag.comminution.compression import HardinParameters
 from cavefrag.config_checks import MAX_SIZE_CLASSES, RESERVED_STAGES, size_class_count
+from cavefrag.resources import REPO_ROOT, SCHEMA_PATH, repository_file  # noqa: F401 (REPO_ROOT: until tests move)
 from cavefrag.yaml_strict import StrictYAMLError, read_yaml_strict
 
-REPO_ROOT = Path(__file__).resolve().parent.parent
-SCHEMA_PATH = REPO_ROOT / "workflow" / "schemas" / "config.schema.yaml"
 NO_CONFIGFILE = (
     "no config file given: pass --configfile config/config.yaml (or config/mines/<mine>.yaml, "
     "or a base file followed by overlays)"
@@ -96,7 +95,7 @@ def validate_workflow_config(config: dict[str, Any], configfiles: Sequence[str |
 
 def load_schema() -> dict[str, Any]:
     """The config JSON Schema as a dict."""
-    return yaml.safe_load(SCHEMA_PATH.read_text())
+    return yaml.safe_load(repository_file(SCHEMA_PATH).read_text())
 
 
 def validate_config(config: Mapping[str, Any]) -> dict[str, Any]:

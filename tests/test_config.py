@@ -43,7 +43,7 @@ def test_at_least_two_distinct_example_mines():
 def test_defaults_are_filled(base):
     cfg = copy.deepcopy(base)
     del cfg["size_classes"]
-    del cfg["mine"]["bulk_porosity"]
+    cfg["mine"].pop("bulk_porosity", None)
     out = validate_config(cfg)
     assert out["size_classes"] == {"top_m": 4.0, "bottom_m": 1.0e-4, "ratio": pytest.approx(2**0.5)}
     assert out["mine"]["bulk_porosity"] == 0.35

@@ -35,8 +35,12 @@ def set_key(cfg: dict, dotted: str, value: Any) -> None:
     """Set ``cfg['a']['b'][2]['c'] = value`` for ``dotted = 'a.b[2].c'`` (``_DELETE`` removes it)."""
     parts = [int(p) if p.isdigit() else p for p in re.findall(r"[^.\[\]]+", dotted)]
     node: Any = cfg
-    for part in parts[:-1]:
+    for part, child in zip(parts[:-1], parts[1:], strict=True):
+        if isinstance(node, dict) and part not in node:  # a section the file leaves to the defaults
+            node[part] = [] if isinstance(child, int) else {}
         node = node[part]
+    if isinstance(node, list) and isinstance(parts[-1], int):
+        node.extend([1.0] * (parts[-1] + 1 - len(node)))
     if value is _DELETE:
         del node[parts[-1]]
     else:
