@@ -34,7 +34,7 @@ from cavefrag.comminution.breakage import OreBreakage
 from cavefrag.comminution.circuit import build_flowsheet
 from cavefrag.comminution.compression import HardinParameters
 from cavefrag.config_checks import MAX_SIZE_CLASSES, RESERVED_STAGES, size_class_count
-from cavefrag.resources import REPO_ROOT, SCHEMA_PATH, repository_file  # noqa: F401 (REPO_ROOT: until tests move)
+from cavefrag.resources import SCHEMA_PATH, repository_file
 from cavefrag.yaml_strict import StrictYAMLError, read_yaml_strict
 
 NO_CONFIGFILE = (

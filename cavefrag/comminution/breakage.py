@@ -2,6 +2,9 @@
 
 Percentages: t10, A and the t-family table are in % (the JK convention) and named ``*_pct``.
 Specific energies are J/kg inside; b is in t/kWh and converted here (``energy.J_PER_KG_PER_KWH_PER_T``).
+The product curve of a parent is rebuilt from its t_n by one of two named conventions,
+:data:`APPEARANCE_CONVENTIONS` (``docs/t_family_conventions.md``): ``no_t1_knot`` for low-energy
+events, ``t1_knot`` (JK-style) for crushers; :class:`Appearance` says which applies to what.
 """
 
 from __future__ import annotations
@@ -12,18 +15,52 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.interpolate import PchipInterpolator
+from scipy.interpolate import CubicSpline, PchipInterpolator
 
+from cavefrag import checks
 from cavefrag.comminution.energy import kwh_per_t_from_j_per_kg
 from cavefrag.comminution.psd import SizeGrid, retained_from_passing
 
 T_FAMILY_N = (2, 4, 25, 50, 75)
 """The t_n curves a t-family table gives besides t10 (passing Y/n, Y = parent size)."""
 
+T1_KNOT = "t1_knot"  # JK-style: t1 = 100 % at Y, natural cubic spline in (ln size, ln passing)
+NO_T1_KNOT = "no_t1_knot"  # power laws between the t_n, the t4–t2 law continued up to Y
+APPEARANCE_CONVENTIONS = (T1_KNOT, NO_T1_KNOT)
+
 _KNOT_N = np.array([1.0, 2.0, 4.0, 10.0, 25.0, 50.0, 75.0])
 _KNOT_LOG = -np.log(_KNOT_N)  # ln(x/Y) at the knots, descending from 0
 _CHUNK_ELEMENTS = 2048
 _TINY = 1e-300  # stands for 0 % passing in log space
+
+
+_KNOT_U = np.log(_KNOT_N)  # ln(Y/x) at the knots, ascending from 0
+# S with M = S y: second derivatives at the knots of the natural cubic spline through (u_k, y_k)
+_SPLINE_S = CubicSpline(_KNOT_U, np.eye(_KNOT_U.size), bc_type="natural")(_KNOT_U, 2)
+
+
+def check_convention(name: str) -> str:
+    """``name`` if it is one of :data:`APPEARANCE_CONVENTIONS`, else ``ValueError``."""
+    if name not in APPEARANCE_CONVENTIONS:
+        raise ValueError(f"appearance convention {name!r} is not one of {', '.join(APPEARANCE_CONVENTIONS)}")
+    return name
+
+
+@dataclass(frozen=True)
+class Appearance:
+    """Which t-family convention builds B for which event (``ore.appearance``; docs/t_family_conventions.md).
+
+    ``crushers`` (``t1_knot``): crushers and rock breakers, calibrated in JK-style tools (t1 = 100 %
+    at Y). ``low_energy`` (``no_t1_knot``): transfers, ore passes, bins, stockpiles, the cave's
+    impact and shear, where a vanishing energy must move nothing out of a class.
+    """
+
+    crushers: str = T1_KNOT
+    low_energy: str = NO_T1_KNOT
+
+    def __post_init__(self) -> None:
+        check_convention(self.crushers)
+        check_convention(self.low_energy)
 
 
 def t10_jk_pct(specific_energy_j_per_kg: ArrayLike, a_pct: float, b_t_per_kwh: float) -> NDArray[np.float64]:
@@ -51,8 +88,7 @@ def t10_shi_kojovic_pct(
     b [t/kWh] = 3600 · f_mat · x.
     """
     _check_ab(m_pct, f_mat_kg_per_j_m)
-    if e_min_j_per_kg < 0.0:
-        raise ValueError(f"e_min_j_per_kg must be ≥ 0, got {e_min_j_per_kg!r}")
+    checks.non_negative("e_min_j_per_kg", e_min_j_per_kg)
     excess = np.maximum(np.asarray(specific_energy_j_per_kg, dtype=float) - e_min_j_per_kg, 0.0)
     return m_pct * -np.expm1(-f_mat_kg_per_j_m * np.asarray(size_m, dtype=float) * impacts * excess)
 
@@ -128,13 +164,14 @@ class OreBreakage:
     t_family: TFamily
     f_mat_kg_per_j_m: float | None = None
     e_min_j_per_kg: float = 0.0
+    appearance: Appearance = Appearance()
 
     def __post_init__(self) -> None:
         _check_ab(self.a_pct, self.b_t_per_kwh)
 
     @classmethod
     def from_config(cls, ore: Mapping[str, Any]) -> OreBreakage:
-        """From the validated ``ore`` config section (A, b, t-family table, optional size effect)."""
+        """From the validated ``ore`` section (A, b, t-family table, size effect, appearance conventions)."""
         table = ore["t_family"]
         t_family = TFamily(
             np.asarray(table["t10"], float), {n: np.asarray(table[f"t{n}"], float) for n in T_FAMILY_N}
@@ -147,6 +184,7 @@ class OreBreakage:
             t_family=t_family,
             f_mat_kg_per_j_m=size_effect["f_mat_kg_per_j_m"] if shi_kojovic else None,
             e_min_j_per_kg=size_effect.get("e_min_j_per_kg", 0.0),
+            appearance=Appearance(**ore.get("appearance", {})),
         )
 
     def t10_pct(self, specific_energy_j_per_kg: ArrayLike, size_m: ArrayLike) -> NDArray[np.float64]:
@@ -160,47 +198,106 @@ class OreBreakage:
         return t10_shi_kojovic_pct(energy, size_m, self.a_pct, self.f_mat_kg_per_j_m, self.e_min_j_per_kg)
 
 
-def appearance_matrix(grid: SizeGrid, t10_pct: ArrayLike, t_family: TFamily) -> NDArray[np.float64]:
+def appearance_matrix(
+    grid: SizeGrid, t10_pct: ArrayLike, t_family: TFamily, *, convention: str = NO_T1_KNOT
+) -> NDArray[np.float64]:
     """Appearance (breakage) matrix B[..., i, j]: fraction of broken parent class j that reports to class i.
 
     ``t10_pct`` has shape (..., n): one t10 per parent class (and per element on leading axes).
     The parent of class j has the class's geometric-mean size Y_j; its product passes Y_j/n with t_n
-    from the t-family (n = 2 … 75). Between knots the passing is a power law (straight in log–log,
-    Schuhmann-like); below Y/75 the t50–t75 power law continues to size 0, and above Y/2 the t4–t2
-    power law continues up to Y (capped at 100 %). The mass that this fragment curve leaves unpassed
-    at Y is unbroken or chipped parent and stays in class j. So t10 = 0 gives B = I exactly, a weak
-    impact moves only about t2 of the mass out of the parent class, and the product's passing at
-    Y/10 is t10 exactly. Columns sum to 1; B is lower triangular.
+    from the t-family (Narayanan & Whiten 1988; Napier-Munn et al. 1996, ch. 4), n = 2 … 75, under
+    ``convention`` (``docs/t_family_conventions.md``):
+
+    * ``no_t1_knot``: power laws between knots (straight in log–log, Schuhmann-like); below Y/75 the
+      t50–t75 law continues to size 0, above Y/2 the t4–t2 law continues up to Y (capped at 100 %).
+      What it leaves unpassed at Y is unbroken or chipped parent and stays in class j: a weak
+      impact moves only about t2 out of the class (∝ t10 as t10 → 0).
+    * ``t1_knot``: t1 = 100 % at Y and a natural cubic spline through the seven knots in
+      (ln size, ln passing), continued below Y/75 along its end tangent (the JK-style crusher
+      convention). A broken parent leaves its class faster: ∝ t10^{0.31} on √2 sieves.
+
+    In both the product passes Y/10 with t10 exactly; t10 = 0 gives B = I. Columns sum to 1; B is
+    lower triangular.
     """
-    cum = product_passing(grid, t10_pct, t_family)
+    cum = product_passing(grid, t10_pct, t_family, convention=convention)
     lower = np.concatenate([cum[..., 1:, :], np.zeros_like(cum[..., :1, :])], axis=-2)
     return cum - lower
 
 
-def product_passing(grid: SizeGrid, t10_pct: ArrayLike, t_family: TFamily) -> NDArray[np.float64]:
+def product_passing(
+    grid: SizeGrid, t10_pct: ArrayLike, t_family: TFamily, *, convention: str = NO_T1_KNOT
+) -> NDArray[np.float64]:
     """Cumulative passing C[..., i, j] of sieve i by the product of parent class j (see
     :func:`appearance_matrix`, which is its difference along i). 1 for i ≤ j.
 
-    Every segment of the product curve is a power law ``K_a · (x / x_a)^m_g`` anchored at a knot a
-    with the log–log slope m_g of knot segment g, so one gather and one exp per entry suffice.
+    ``no_t1_knot``: every segment is a power law ``K_a · (x / x_a)^m_g`` anchored at a knot a with
+    the log–log slope m_g of knot segment g: one gather and one exp per entry. ``t1_knot``: the
+    spline's second derivatives are a fixed linear map of the log knots (the knot abscissae ln n are
+    the same for every parent), so each entry is five gathers and one exp. Passing is made
+    non-increasing down the sieves (the spline dips by < 0.6 % of t_n below t10 ≈ 0.55 %).
     """
+    check_convention(convention)
     t10 = np.asarray(t10_pct, dtype=float)
     n = grid.n
     if t10.shape[-1:] != (n,):
         raise ValueError(f"t10_pct must have one value per size class ({n}), got shape {t10.shape}")
     knots = t_family.knots_pct(t10) / 100.0  # (..., n, 7)
     log_knots = np.log(np.maximum(knots, _TINY))
-    slopes = -np.diff(log_knots, axis=-1) / -np.diff(_KNOT_LOG)  # (..., n, 6), segment g: knots g, g+1
     rows, cols = np.tril_indices(n, -1)  # sieve i finer than the top of parent class j
     s = np.log(grid.upper_m[rows] / grid.representative_m[cols])  # ln(x_i / Y_j) < 0
-    k = np.clip(np.searchsorted(-_KNOT_LOG, -s, side="right") - 1, 1, _KNOT_N.size - 2)
-    # above Y/2: the t2–t4 law continued up (anchor t2); below Y/75: the t50–t75 law continued down
-    anchor = np.where(s < _KNOT_LOG[-1], _KNOT_N.size - 1, k)
     with np.errstate(over="ignore"):
-        lower = knots[..., cols, anchor] * np.exp(slopes[..., cols, k] * (s - _KNOT_LOG[anchor]))
+        if convention == T1_KNOT:
+            lower = _t1_knot_passing(knots, log_knots, -s, cols)
+        else:
+            slopes = -np.diff(log_knots, axis=-1) / -np.diff(_KNOT_LOG)  # (..., n, 6): knots g, g+1
+            k = np.clip(np.searchsorted(-_KNOT_LOG, -s, side="right") - 1, 1, _KNOT_N.size - 2)
+            # above Y/2: the t2–t4 law continued up (anchor t2); below Y/75: the t50–t75 law down
+            anchor = np.where(s < _KNOT_LOG[-1], _KNOT_N.size - 1, k)
+            lower = knots[..., cols, anchor] * np.exp(slopes[..., cols, k] * (s - _KNOT_LOG[anchor]))
     cum = np.ones((*t10.shape[:-1], n, n))
     cum[..., rows, cols] = np.minimum(lower, 1.0)
     return np.minimum.accumulate(cum, axis=-2)  # guard monotonicity against rounding
+
+
+def _t1_knot_passing(
+    knots: NDArray[np.float64], log_knots: NDArray[np.float64], u: NDArray[np.float64], cols: NDArray[np.intp]
+) -> NDArray[np.float64]:
+    """Passing at u = ln(Y/x) for ``t1_knot``; a zero t_n means nothing passes Y/n or finer.
+
+    ln 0 cannot be splined: a zero knot is replaced, for the spline only, by the log–log chord of the
+    two knots before it, and the passing is set to 0 from that knot down (from Y when t2 = 0).
+    """
+    if np.all(knots[..., 1:] > 0.0):
+        return np.exp(_spline_log_passing(log_knots, u, cols))
+    log_k = log_knots.copy()
+    for k in range(2, _KNOT_U.size):
+        step = (_KNOT_U[k] - _KNOT_U[k - 1]) / (_KNOT_U[k - 1] - _KNOT_U[k - 2])
+        chord = log_k[..., k - 1] + (log_k[..., k - 1] - log_k[..., k - 2]) * step
+        log_k[..., k] = np.where(knots[..., k] > 0.0, log_k[..., k], chord)
+    first_zero = np.where(knots > 0.0, np.inf, np.r_[0.0, 0.0, _KNOT_U[2:]]).min(axis=-1)  # t2 = 0: from Y
+    return np.where(u < first_zero[..., cols], np.exp(_spline_log_passing(log_k, u, cols)), 0.0)
+
+
+def _spline_log_passing(
+    log_knots: NDArray[np.float64], u: NDArray[np.float64], cols: NDArray[np.intp]
+) -> NDArray[np.float64]:
+    """ln passing at u = ln(Y/x) > 0 on the natural cubic spline through (ln n, ln t_n) of parent ``cols``.
+
+    On knot segment g (h = u_{g+1} − u_g, A = (u_{g+1} − u)/h, B = 1 − A) the spline is
+    A y_g + B y_{g+1} + [(A³ − A) M_g + (B³ − B) M_{g+1}] h²/6 with M = S y (natural: M_0 = M_6 = 0);
+    beyond Y/75 it is continued linearly with its end slope (y_6 − y_5)/h_5 + h_5 M_5/6.
+    """
+    last = _KNOT_U.size - 1
+    g = np.clip(np.searchsorted(_KNOT_U, u, side="right") - 1, 0, last - 1)
+    h = _KNOT_U[g + 1] - _KNOT_U[g]
+    a = (_KNOT_U[g + 1] - u) / h
+    b = 1.0 - a
+    ca, cb = (a**3 - a) * h**2 / 6.0, (b**3 - b) * h**2 / 6.0
+    beyond = u > _KNOT_U[last]
+    ca = np.where(beyond, (u - _KNOT_U[last]) * h / 6.0, ca)  # here g = last − 1, a < 0, b > 1
+    cb = np.where(beyond, 0.0, cb)
+    y, m = log_knots, log_knots @ _SPLINE_S.T  # knot values and second derivatives M, (..., n, 7)
+    return a * y[..., cols, g] + b * y[..., cols, g + 1] + ca * m[..., cols, g] + cb * m[..., cols, g + 1]
 
 
 def break_psd(retained: ArrayLike, matrix: ArrayLike) -> NDArray[np.float64]:
@@ -209,13 +306,20 @@ def break_psd(retained: ArrayLike, matrix: ArrayLike) -> NDArray[np.float64]:
 
 
 def impact_breakage(
-    grid: SizeGrid, retained: ArrayLike, specific_energy_j_per_kg: ArrayLike, ore: OreBreakage
+    grid: SizeGrid,
+    retained: ArrayLike,
+    specific_energy_j_per_kg: ArrayLike,
+    ore: OreBreakage,
+    *,
+    convention: str | None = None,
 ) -> NDArray[np.float64]:
     """Break every element's PSD once with its own specific energy (J/kg), vectorised in chunks.
 
     ``retained`` is (..., n), ``specific_energy_j_per_kg`` broadcasts to the leading shape (...).
-    Each parent class gets t10 from the ore at that energy and its representative size.
+    Each parent class gets t10 from the ore at that energy and its representative size (eq. 2 or
+    Shi–Kojovic). ``convention`` defaults to the ore's ``appearance.low_energy``.
     """
+    convention = ore.appearance.low_energy if convention is None else check_convention(convention)
     psd = np.asarray(retained, dtype=float)
     energy = np.broadcast_to(np.asarray(specific_energy_j_per_kg, dtype=float), psd.shape[:-1])
     flat_psd = psd.reshape(-1, grid.n)
@@ -224,25 +328,29 @@ def impact_breakage(
     for start in range(0, flat_psd.shape[0], _CHUNK_ELEMENTS):
         stop = start + _CHUNK_ELEMENTS
         t10 = ore.t10_pct(flat_energy[start:stop, None], grid.representative_m[None, :])
-        cum = product_passing(grid, t10, ore.t_family)  # product passing = C f, retained = its diff
+        cum = product_passing(grid, t10, ore.t_family, convention=convention)  # passing = C f
         out[start:stop] = retained_from_passing(np.einsum("eij,ej->ei", cum, flat_psd[start:stop]))
     return out.reshape(psd.shape)
 
 
 def _check_ab(a_pct: float, b: float) -> None:
-    if not 0.0 < a_pct <= 100.0:
-        raise ValueError(f"A (t10 limit) must be in (0, 100] %, got {a_pct!r}")
-    if not b > 0.0:
-        raise ValueError(f"b must be > 0, got {b!r}")
+    checks.in_range("A (t10 limit, %)", a_pct, 0.0, 100.0, low_open=True)
+    checks.positive("b", b)
 
 
 __all__ = [
+    "APPEARANCE_CONVENTIONS",
+    "NO_T1_KNOT",
+    "T1_KNOT",
     "T_FAMILY_N",
+    "Appearance",
     "OreBreakage",
     "TFamily",
     "appearance_matrix",
     "break_psd",
+    "check_convention",
     "impact_breakage",
+    "product_passing",
     "t10_jk_pct",
     "t10_shi_kojovic_pct",
 ]

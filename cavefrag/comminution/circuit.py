@@ -27,12 +27,16 @@ from cavefrag.comminution.psd import SizeGrid, check_psd
 
 _KEYS: dict[str, tuple[tuple[str, ...], dict[str, Any]]] = {
     "screen": (("d50c_m", "alpha"), {"bypass": 0.0, "oversize": ()}),
-    "crusher": (("k1_m", "k2_m", "t10_pct"), {"k3": 2.3}),
-    "transfer": (("drop_height_m",), {"count": 1}),
-    "bin": ((), {"drop_height_m": 0.0}),
-    "stockpile": ((), {"drop_height_m": 0.0}),
+    "crusher": (("k1_m", "k2_m", "t10_pct"), {"k3": 2.3, "appearance": None}),
+    "transfer": (("drop_height_m",), {"count": 1, "appearance": None}),
+    "bin": ((), {"drop_height_m": 0.0, "appearance": None}),
+    "stockpile": ((), {"drop_height_m": 0.0, "appearance": None}),
 }
-"""Per type (grizzly = screen): required keys besides ``type``/``name``; optional keys, defaults."""
+"""Per type (grizzly = screen): required keys besides ``type``/``name``; optional keys, defaults.
+
+``appearance`` ``None`` means the ore's choice (``ore.appearance.crushers`` for a crusher,
+``ore.appearance.low_energy`` for a drop); a device key overrides it for that device.
+"""
 
 
 def _kwargs(spec: Mapping[str, Any], kind: str) -> dict[str, Any]:

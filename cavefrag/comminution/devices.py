@@ -10,6 +10,10 @@ another with the same mass: ``apply(grid, retained) -> retained``. Models, after
 * :class:`TransferPoint`, :class:`OreBin`, :class:`Stockpile`: drops broken by JK impact breakage at
   E = g·H (:func:`cavefrag.comminution.breakage.impact_breakage`).
 
+Each breaking device has an ``appearance`` convention (``t1_knot`` or ``no_t1_knot``,
+docs/t_family_conventions.md); left ``None`` it takes the ore's ``appearance.crushers`` (crusher)
+or ``appearance.low_energy`` (drops).
+
 References: Whiten, W. J. (1972) The simulation of crushing plants with models developed using
 multiple spline regression, J. S. Afr. Inst. Min. Metall. 72, 257–264. Whiten, W. J. (1974) A matrix
 theory of comminution machines, Chem. Eng. Sci. 29, 589–599. Napier-Munn, T. J., Morrell, S.,
@@ -19,7 +23,6 @@ JKMRC Monograph Series, Brisbane.
 
 from __future__ import annotations
 
-import math
 import numbers
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
@@ -28,7 +31,8 @@ from typing import Any, ClassVar, Protocol
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from cavefrag.comminution.breakage import OreBreakage, appearance_matrix, impact_breakage
+from cavefrag import checks
+from cavefrag.comminution.breakage import OreBreakage, appearance_matrix, check_convention, impact_breakage
 from cavefrag.comminution.energy import impact_specific_energy
 from cavefrag.comminution.psd import SizeGrid, check_psd
 
@@ -112,10 +116,12 @@ class Crusher:
     """Whiten (1972, 1974) / Andersen crusher: P = (I − C)(I − B C)⁻¹ F.
 
     Classification C(x) = 0 for x ≤ K1, 1 − ((K2 − x)/(K2 − K1))^{K3} for K1 < x < K2 and 1 for
-    x ≥ K2 (x = representative size). B = appearance matrix at one t10 for every class. The pan is
-    never classified for breakage (its breakage stays in the pan). I − BC is lower triangular and is
-    solved by forward substitution: all terms are non-negative, and feed entirely below K1 comes
-    out exactly unchanged (Napier-Munn et al. 1996).
+    x ≥ K2 (x = representative size). B = appearance matrix at one t10 for every class, built
+    with ``appearance`` (default: the ore's ``appearance.crushers``, ``t1_knot``, the convention of
+    the JK-style tools that calibrate crusher t10). The pan is never classified for breakage (its
+    breakage stays in the pan). I − BC is lower triangular and is solved by forward substitution:
+    all terms are non-negative, and feed entirely below K1 comes out exactly unchanged
+    (Napier-Munn et al. 1996).
     """
 
     kind: ClassVar[str] = "crusher"
@@ -125,10 +131,12 @@ class Crusher:
     k2_m: float
     t10_pct: float
     k3: float = 2.3
+    appearance: str | None = None
 
     def __post_init__(self) -> None:
         _check_name(self)
         _check_ore(self)
+        _check_appearance(self, self.ore.appearance.crushers)
         _number(self, "k1_m", low=0.0, low_open=True)
         _number(self, "k2_m", low=0.0, low_open=True)
         _number(self, "k3", low=0.0, low_open=True)
@@ -148,7 +156,8 @@ class Crusher:
         feed = _feed(grid, retained, self)
         c = self.classification(grid.representative_m)
         c[-1] = 0.0
-        bc = appearance_matrix(grid, np.full(grid.n, self.t10_pct), self.ore.t_family) * c
+        t10 = np.full(grid.n, self.t10_pct)
+        bc = appearance_matrix(grid, t10, self.ore.t_family, convention=self.appearance) * c
         diag = 1.0 - np.diag(bc)
         if np.any(diag <= 0.0):
             j = int(np.argmax(diag <= 0.0))
@@ -166,7 +175,8 @@ class Crusher:
 class TransferPoint:
     """Conveyor transfer or chute: ``count`` identical drops of ``drop_height_m`` in series.
 
-    Each drop breaks the stream once by impact at E = g·H (J/kg) with the ore's t10(E).
+    Each drop breaks the stream once by impact at E = g·H (J/kg) with the ore's t10(E), under
+    ``appearance`` (default: the ore's ``appearance.low_energy``).
     """
 
     kind: ClassVar[str] = "transfer"
@@ -174,10 +184,12 @@ class TransferPoint:
     ore: OreBreakage = field(repr=False, compare=False)
     drop_height_m: float
     count: int = 1
+    appearance: str | None = None
 
     def __post_init__(self) -> None:
         _check_name(self)
         _check_ore(self)
+        _check_appearance(self, self.ore.appearance.low_energy)
         _number(self, "drop_height_m", low=0.0)
         if isinstance(self.count, bool) or not isinstance(self.count, numbers.Integral):
             raise ValueError(f"{_label(self)}: count must be an integer ≥ 1, got {self.count!r}")
@@ -194,17 +206,19 @@ class _Storage:
     """Pass-through store, broken once on filling by a fall of ``drop_height_m`` (0: unchanged).
 
     Segregation is not modelled: at steady state the discharge is the mass-weighted blend of
-    what went in.
+    what went in. The drop uses ``appearance`` (default: the ore's ``appearance.low_energy``).
     """
 
     kind: ClassVar[str] = "storage"
     name: str
     ore: OreBreakage = field(repr=False, compare=False)
     drop_height_m: float = 0.0
+    appearance: str | None = None
 
     def __post_init__(self) -> None:
         _check_name(self)
         _check_ore(self)
+        _check_appearance(self, self.ore.appearance.low_energy)
         _number(self, "drop_height_m", low=0.0)
 
     def apply(self, grid: SizeGrid, retained: ArrayLike) -> NDArray[np.float64]:
@@ -237,7 +251,7 @@ def _drops(
     energy = impact_specific_energy(height_m)
     psd = feed
     for _ in range(count):
-        psd = impact_breakage(grid, psd, energy, device.ore)
+        psd = impact_breakage(grid, psd, energy, device.ore, convention=device.appearance)
     return conserve_mass(psd, float(feed.sum()), _label(device))
 
 
@@ -284,34 +298,26 @@ def _check_ore(device: Any) -> None:
         raise ValueError(f"{_label(device)}: ore must be an OreBreakage, got {device.ore!r}")
 
 
+def _check_appearance(device: Any, default: str) -> None:
+    """Resolve ``device.appearance`` (``None``: ``default``, the ore's choice) and check the name."""
+    name = default if device.appearance is None else device.appearance
+    try:
+        object.__setattr__(device, "appearance", check_convention(name))
+    except ValueError as exc:
+        raise ValueError(f"{_label(device)}: {exc}") from None
+
+
 def _is_device(obj: Any) -> bool:
     return isinstance(getattr(obj, "name", None), str) and callable(getattr(obj, "apply", None))
 
 
-def _number(
-    device: Any,
-    key: str,
-    *,
-    low: float | None = None,
-    high: float | None = None,
-    low_open: bool = False,
-    high_open: bool = False,
-) -> None:
-    """Check the numeric field ``key`` of ``device`` lies in the interval; store it as float."""
-    value = getattr(device, key)
-    real = isinstance(value, numbers.Real) and not isinstance(value, bool)
-    if not real or not math.isfinite(value):
-        raise ValueError(f"{_label(device)}: {key} must be a finite number, got {value!r}")
-    v = float(value)
-    too_low = low is not None and (v <= low if low_open else v < low)
-    too_high = high is not None and (v >= high if high_open else v > high)
-    if too_low or too_high:
-        if high is None:
-            cond = f"{'>' if low_open else '≥'} {low:g}"
-        else:
-            cond = f"in {'(' if low_open else '['}{low:g}, {high:g}{')' if high_open else ']'}"
-        raise ValueError(f"{_label(device)}: {key} must be {cond}, got {value!r}")
-    object.__setattr__(device, key, v)
+def _number(device: Any, key: str, **bounds: Any) -> None:
+    """Check the numeric field ``key`` of ``device`` (:func:`cavefrag.checks.number`); store it as float."""
+    try:
+        value = checks.number(key, getattr(device, key), **bounds)
+    except ValueError as exc:
+        raise ValueError(f"{_label(device)}: {exc}") from None
+    object.__setattr__(device, key, value)
 
 
 __all__ = [

@@ -102,13 +102,15 @@ def cave_products(
     """Per-element PSDs after each cave stage; keys are :data:`CAVE_STAGES`, arrays (elements, n).
 
     Impact: E = g H (eq. 5 per mass). Shear: E = ξ σ Γ / ρ_bulk (eq. 6 per mass). Both break once
-    with the JK t10 model; compression shifts toward the fractal grading by Hardin's B_r.
+    with the JK t10 model under the ore's low-energy appearance convention (``ore.appearance``,
+    default ``no_t1_knot``); compression shifts toward the fractal grading by Hardin's B_r.
     """
     n_elements = np.shape(loading.fall_height_m)[0]
     feed = np.broadcast_to(np.asarray(primary, dtype=float), (n_elements, grid.n))
     impact_energy, shear_energy = specific_energies(loading, material)
-    impact = impact_breakage(grid, feed, impact_energy, material.ore)
-    shear = impact_breakage(grid, impact, shear_energy, material.ore)
+    convention = material.ore.appearance.low_energy
+    impact = impact_breakage(grid, feed, impact_energy, material.ore, convention=convention)
+    shear = impact_breakage(grid, impact, shear_energy, material.ore, convention=convention)
     compressed = compression_breakage(
         grid,
         shear,

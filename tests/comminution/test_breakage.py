@@ -9,6 +9,7 @@ from hypothesis import strategies as st
 
 from cavefrag.comminution import psd
 from cavefrag.comminution.breakage import (
+    APPEARANCE_CONVENTIONS,
     OreBreakage,
     TFamily,
     appearance_matrix,
@@ -60,8 +61,9 @@ def test_t_family_passes_through_table_and_origin(t_family):
     assert np.all(np.diff(fine, axis=1) <= 1e-12)  # monotone across sizes
 
 
+@pytest.mark.parametrize("convention", APPEARANCE_CONVENTIONS)
 @pytest.mark.parametrize("t10", [0.5, 5.0, 10.0, 23.7, 45.0, 80.0])
-def test_single_class_product_has_requested_t10(t_family, t10):
+def test_single_class_product_has_requested_t10(t_family, t10, convention):
     # a grid with a sieve at Y/10 of the parent class reads t10 off the discrete product exactly
     base = psd.sieve_series(1.0, 1e-4)
     parent = 3
@@ -70,24 +72,42 @@ def test_single_class_product_has_requested_t10(t_family, t10):
     assert grid.representative_m[parent] == y
     feed = np.zeros(grid.n)
     feed[parent] = 1.0
-    matrix = appearance_matrix(grid, np.full(grid.n, t10), t_family)
+    matrix = appearance_matrix(grid, np.full(grid.n, t10), t_family, convention=convention)
     product = break_psd(feed, matrix)
     assert product.sum() == pytest.approx(1.0, abs=1e-12)
     assert psd.passing_at(grid, product, y / 10.0) == pytest.approx(t10 / 100.0, abs=1e-6)
     # on the plain √2 grid the log-interpolated t10 is close (discretisation only)
-    plain = break_psd(np.eye(base.n)[parent], appearance_matrix(base, np.full(base.n, t10), t_family))
+    b_plain = appearance_matrix(base, np.full(base.n, t10), t_family, convention=convention)
+    plain = break_psd(np.eye(base.n)[parent], b_plain)
     assert psd.passing_at(base, plain, y / 10.0) == pytest.approx(t10 / 100.0, rel=0.1)
 
 
-def test_appearance_matrix_columns_and_limits(grid, t_family):
+@pytest.mark.parametrize("convention", APPEARANCE_CONVENTIONS)
+def test_appearance_matrix_columns_and_limits(grid, t_family, convention):
     for t10 in (0.0, 1e-3, 10.0, 40.0, 100.0):
-        matrix = appearance_matrix(grid, np.full(grid.n, t10), t_family)
+        matrix = appearance_matrix(grid, np.full(grid.n, t10), t_family, convention=convention)
         assert np.allclose(matrix.sum(axis=0), 1.0, rtol=0.0, atol=1e-12)
         assert np.all(matrix >= 0.0)
         assert np.all(np.triu(matrix, 1) == 0.0)  # nothing gets coarser
-    assert np.array_equal(appearance_matrix(grid, np.zeros(grid.n), t_family), np.eye(grid.n))
-    matrix = appearance_matrix(grid, np.full(grid.n, 100.0), t_family)
+    zero = appearance_matrix(grid, np.zeros(grid.n), t_family, convention=convention)
+    assert np.array_equal(zero, np.eye(grid.n))
+    matrix = appearance_matrix(grid, np.full(grid.n, 100.0), t_family, convention=convention)
     assert np.allclose(matrix[-1], 1.0)  # t10 = 100 % saturates every t_n: all mass to the pan
+
+
+def test_default_convention_of_the_low_level_functions_is_no_t1_knot(grid, t_family, primary, ore):
+    t10 = np.full(grid.n, 8.0)
+    default = appearance_matrix(grid, t10, t_family)
+    assert np.array_equal(default, appearance_matrix(grid, t10, t_family, convention="no_t1_knot"))
+    assert not np.allclose(default, appearance_matrix(grid, t10, t_family, convention="t1_knot"))
+    # impact breakage is a low-energy event: it takes the ore's appearance.low_energy
+    assert ore.appearance.low_energy == "no_t1_knot"
+    np.testing.assert_array_equal(
+        impact_breakage(grid, primary, 300.0, ore),
+        impact_breakage(grid, primary, 300.0, ore, convention="no_t1_knot"),
+    )
+    with pytest.raises(ValueError, match="appearance convention 'spline' is not one of t1_knot, no_t1_knot"):
+        appearance_matrix(grid, t10, t_family, convention="spline")
 
 
 def test_more_energy_gives_finer_product(grid, primary, ore):
@@ -140,7 +160,7 @@ def test_t_family_rejects_unsorted_t10():
 
 
 @pytest.mark.parametrize(
-    ("a", "b", "message"), [(101.0, 1.0, "A .* must be in"), (50.0, 0.0, "b must be > 0")]
+    ("a", "b", "message"), [(101.0, 1.0, "A .* must be in"), (50.0, 0.0, "b must be finite and > 0")]
 )
 def test_ore_rejects_bad_a_b(t_family, a, b, message):
     with pytest.raises(ValueError, match=message):
@@ -151,12 +171,14 @@ def test_ore_rejects_bad_a_b(t_family, a, b, message):
 @given(
     weights=st.lists(st.floats(0.0, 1.0), min_size=8, max_size=8).filter(lambda v: sum(v) > 1e-3),
     t10=st.lists(st.floats(0.0, 100.0), min_size=8, max_size=8),
+    convention=st.sampled_from(APPEARANCE_CONVENTIONS),
 )
-def test_property_breakage_conserves_mass_and_never_coarsens(weights, t10):
+def test_property_breakage_conserves_mass_and_never_coarsens(weights, t10, convention):
     grid = psd.sieve_series(1.0, 1.0 / 2**3.5)
     assert grid.n == 8
     feed = np.asarray(weights) / np.sum(weights)
-    product = break_psd(feed, appearance_matrix(grid, np.asarray(t10), example_t_family()))
+    matrix = appearance_matrix(grid, np.asarray(t10), example_t_family(), convention=convention)
+    product = break_psd(feed, matrix)
     assert np.all(product >= 0.0)
     assert product.sum() == pytest.approx(1.0, abs=1e-12)
     assert np.all(psd.passing(product) >= psd.passing(feed) - 1e-12)

@@ -46,7 +46,7 @@ SPECS = [
 ]
 
 
-def jaw(**kw: float) -> Crusher:
+def jaw(**kw: float | str) -> Crusher:
     params = {"k1_m": 0.15, "k2_m": 0.3, "k3": 2.3, "t10_pct": 15.0, **kw}
     return Crusher(name="jaw", ore=ORE, **params)
 
@@ -184,15 +184,17 @@ def test_crusher_classification_function() -> None:
     np.testing.assert_allclose(c, [0.0, 0.0, 1.0 - 0.5**2, 1.0, 1.0], rtol=1e-14)
 
 
-def test_crusher_passes_feed_below_k1_unchanged() -> None:
+@pytest.mark.parametrize("appearance", ["t1_knot", "no_t1_knot"])
+def test_crusher_passes_feed_below_k1_unchanged(appearance: str) -> None:
     fine = rosin_rammler(GRID, 0.01, 1.5)
     fine = np.where(REP <= 0.15, fine, 0.0)
     fine /= fine.sum()
-    np.testing.assert_allclose(jaw().apply(GRID, fine), fine, rtol=0, atol=1e-14)
+    np.testing.assert_allclose(jaw(appearance=appearance).apply(GRID, fine), fine, rtol=0, atol=1e-14)
 
 
-def test_crusher_product_is_finer_and_nothing_above_k2() -> None:
-    out = jaw().apply(GRID, FEED)
+@pytest.mark.parametrize("appearance", ["t1_knot", "no_t1_knot"])
+def test_crusher_product_is_finer_and_nothing_above_k2(appearance: str) -> None:
+    out = jaw(appearance=appearance).apply(GRID, FEED)
     assert_psd(out)
     assert out[REP >= 0.3].sum() < 1e-14
     assert np.all(passing(out) >= passing(FEED) - 1e-12)
@@ -214,6 +216,13 @@ def test_harder_crushing_is_finer() -> None:
     tight = jaw(k1_m=0.05, k2_m=0.1).apply(GRID, FEED)
     assert p50(hard) < p50(soft)
     assert size_at_passing(GRID, tight, 0.8) < size_at_passing(GRID, soft, 0.8)
+
+
+def test_t1_knot_crusher_is_coarser_at_low_t10() -> None:
+    # with t1 = 100 % at Y less of a broken parent stays in the crushing zone to be selected again
+    knot, continued = jaw(t10_pct=8.0), jaw(t10_pct=8.0, appearance="no_t1_knot")
+    assert knot.appearance == "t1_knot"  # the default for crushers (Appearance())
+    assert p50(knot.apply(GRID, FEED)) > 1.1 * p50(continued.apply(GRID, FEED))
 
 
 # --- drops ---------------------------------------------------------------------------------------
@@ -321,11 +330,11 @@ def test_random_devices_keep_psds_valid(raw: list[float], device) -> None:
         ({"name": "x"}, r"device 'x': missing key 'type'"),
         (
             {"type": "transfer", "name": "chute", "drop_height_m": -1.0},
-            r"transfer 'chute': drop_height_m must be ≥ 0, got -1\.0",
+            r"transfer 'chute': drop_height_m must be finite and ≥ 0, got -1\.0",
         ),
         (
             {"type": "stockpile", "name": "pile", "drop_height_m": -2},
-            r"stockpile 'pile': drop_height_m must be ≥ 0, got -2",
+            r"stockpile 'pile': drop_height_m must be finite and ≥ 0, got -2",
         ),
         (
             {"type": "screen", "name": "deck", "d50c_m": 0.1, "alpha": 3, "bypass": 1.0},
@@ -333,11 +342,11 @@ def test_random_devices_keep_psds_valid(raw: list[float], device) -> None:
         ),
         (
             {"type": "grizzly", "name": "g", "d50c_m": 0.8, "alpha": 0.0},
-            r"screen 'g': alpha must be > 0, got 0\.0",
+            r"screen 'g': alpha must be finite and > 0, got 0\.0",
         ),
         (
             {"type": "grizzly", "name": "g", "d50c_m": 0.8, "alpha": -1},
-            r"'g': alpha must be > 0, got -1",
+            r"'g': alpha must be finite and > 0, got -1",
         ),
         (
             {"type": "crusher", "name": "jaw", "k1_m": 0.1, "k2_m": 0.2, "t10_pct": 100.5},
@@ -362,6 +371,10 @@ def test_random_devices_keep_psds_valid(raw: list[float], device) -> None:
         (
             {"type": "transfer", "name": "belt", "count": 2},
             r"transfer 'belt': missing key 'drop_height_m'",
+        ),
+        (
+            {"type": "crusher", "name": "jaw", "k1_m": 0.1, "k2_m": 0.2, "t10_pct": 10, "appearance": "jk"},
+            r"crusher 'jaw': appearance convention 'jk' is not one of t1_knot, no_t1_knot",
         ),
         (
             {"type": "crusher", "k1_m": 0.1, "k2_m": 0.2, "t10_pct": 10},
@@ -395,6 +408,9 @@ def test_duplicate_names_are_rejected() -> None:
 def test_defaults() -> None:
     crusher = build_device({"type": "crusher", "name": "c", "k1_m": 0.1, "k2_m": 0.2, "t10_pct": 10}, ORE)
     assert crusher.k3 == 2.3
+    assert crusher.appearance == ORE.appearance.crushers == "t1_knot"
+    drop = build_device({"type": "transfer", "name": "t", "drop_height_m": 1}, ORE)
+    assert drop.appearance == ORE.appearance.low_energy == "no_t1_knot"
     screen = build_device({"type": "screen", "name": "s", "d50c_m": 0.1, "alpha": 2}, ORE)
     assert (screen.bypass, screen.oversize, screen.alpha) == (0.0, (), 2.0)
     assert build_device({"type": "transfer", "name": "t", "drop_height_m": 1}, ORE).count == 1
