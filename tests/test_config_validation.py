@@ -6,6 +6,7 @@ Every message names the key and the value, in the style ``config key 'ore.a_pct'
 from __future__ import annotations
 
 import copy
+import itertools
 import math
 import re
 import subprocess
@@ -35,7 +36,7 @@ def set_key(cfg: dict, dotted: str, value: Any) -> None:
     """Set ``cfg['a']['b'][2]['c'] = value`` for ``dotted = 'a.b[2].c'`` (``_DELETE`` removes it)."""
     parts = [int(p) if p.isdigit() else p for p in re.findall(r"[^.\[\]]+", dotted)]
     node: Any = cfg
-    for part, child in zip(parts[:-1], parts[1:], strict=True):
+    for part, child in itertools.pairwise(parts):
         if isinstance(node, dict) and part not in node:  # a section the file leaves to the defaults
             node[part] = [] if isinstance(child, int) else {}
         node = node[part]
