@@ -6,7 +6,9 @@ filled only with checked values (DESIGN §11; LIGGGHTS has a ``shell`` command):
 
 * ``int`` and ``float`` (finite; ``bool`` is refused), written in full precision;
 * :class:`Choice`, a name from a fixed tuple of allowed names;
-* :class:`DeckPath`, a relative file path made of ``[A-Za-z0-9_./-]`` only (no ``..``).
+* :class:`DeckPath`, a relative file path made of ``[A-Za-z0-9_./-]`` only (no ``..``);
+* :class:`Identifiers`, a list of LIGGGHTS names (dump columns, compute keywords) written space
+  separated, each a letter followed by ``[A-Za-z0-9_]`` and at most one index ``[N]``.
 
 Anything else — above all a raw string from a config — is a ``ValueError`` before a deck exists.
 """
@@ -19,11 +21,13 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
-TEMPLATE_DIR = Path(__file__).resolve().parents[2] / "liggghts_inputs"
+from cavefrag.resources import TEMPLATE_DIR, repository_file
+
 _SLOT = re.compile(r"\{\{([a-z_][a-z0-9_]*)\}\}")
 _SECTION = re.compile(r"^#@section\s+([a-z_]+)\s*$")
 _INCLUDE = re.compile(r"^#@include\s+([a-z_]+)\s*$")
-_SAFE_PATH = re.compile(r"^[A-Za-z0-9_][A-Za-z0-9_./-]*$")
+_SAFE_PATH = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_./-]*")  # fullmatch: "$" would let a final "\n" in
+_IDENTIFIER = re.compile(r"[A-Za-z][A-Za-z0-9_]*(\[[0-9]+\])?")
 
 
 @dataclass(frozen=True)
@@ -45,16 +49,36 @@ class DeckPath:
     value: str
 
     def __post_init__(self) -> None:
-        if not isinstance(self.value, str) or not _SAFE_PATH.match(self.value) or ".." in self.value:
+        if not isinstance(self.value, str) or not _SAFE_PATH.fullmatch(self.value) or ".." in self.value:
             raise ValueError(f"deck path {self.value!r} must be relative and use only [A-Za-z0-9_./-]")
 
 
-SlotValue = int | float | Choice | DeckPath
+@dataclass(frozen=True)
+class Identifiers:
+    """Names written space separated into a deck, e.g. the columns of a dump (``c_pgl[13]``, ``vx``)."""
+
+    names: tuple[str, ...]
+
+    def __post_init__(self) -> None:
+        names = tuple(self.names) if isinstance(self.names, tuple | list) else ()
+        bad = [n for n in names if not isinstance(n, str) or not _IDENTIFIER.fullmatch(n)]
+        if not names or bad:
+            raise ValueError(
+                f"identifiers {self.names!r} must be a non-empty list of plain names; bad: {bad}"
+            )
+        object.__setattr__(self, "names", names)
+
+    @property
+    def value(self) -> str:
+        return " ".join(self.names)
+
+
+SlotValue = int | float | Choice | DeckPath | Identifiers
 
 
 def format_slot(name: str, value: object) -> str:
     """The text for one slot, or ``ValueError`` naming the slot and the refused value."""
-    if isinstance(value, Choice | DeckPath):
+    if isinstance(value, Choice | DeckPath | Identifiers):
         return value.value
     if isinstance(value, bool) or not isinstance(value, int | float):
         raise ValueError(f"deck slot '{name}' needs a number, got {type(value).__name__} {value!r}")
@@ -93,7 +117,7 @@ def render(text: str, section: str, values: Mapping[str, SlotValue]) -> str:
 
 def render_template(name: str, section: str, values: Mapping[str, SlotValue]) -> str:
     """Render a section of ``liggghts_inputs/<name>``."""
-    return render((TEMPLATE_DIR / name).read_text(), section, values)
+    return render(repository_file(TEMPLATE_DIR / name).read_text(), section, values)
 
 
 def write_deck(path: str | Path, deck: str) -> Path:

@@ -1,6 +1,9 @@
 """Shear-stage histories: per-particle slip work per sample, stresses, energies and the energy balance.
 
-Each particle of a contact receives half of P_c Δt_sample; plate particles are not in the ensemble.
+Samples are the dumped steps after the step the shear stage started from (the restart's); each
+interval runs from the previous sample (the start step for the first) to the sample, and its work is
+the rate at the sample times the interval's length. Each particle of a contact receives half of
+P_c Δt; plate particles are not in the ensemble (DESIGN §6).
 """
 
 from __future__ import annotations
@@ -60,12 +63,16 @@ class ShearHistory:
     gravity_work_j: float  # work of gravity on the sample over the shear stage
 
     def energy_balance(self) -> dict[str, float]:
-        """Shear-stage energy budget (J): input work against slip, damping and stored energy change."""
-        plate = float(self.plate_work_j.sum())
-        slip = float(self.slip_total_j.sum())
-        damping = float(self.damping_j.sum())
+        """Shear-stage energy budget (J) between the first and the last sample: plate work (shear and
+        servo) and gravity against slip, damping and the change of stored (elastic + kinetic) energy.
+
+        The intervals summed are those ending at samples 2..S, the span over which the stored energy
+        and the gravity work are taken."""
+        plate = float(self.plate_work_j[1:].sum())
+        slip = float(self.slip_total_j[1:].sum())
+        damping = float(self.damping_j[1:].sum())
         stored = float(self.elastic_j[-1] - self.elastic_j[0] + self.kinetic_j[-1] - self.kinetic_j[0])
-        normal = float(self.plate_normal_work_j.sum())
+        normal = float(self.plate_normal_work_j[1:].sum())
         return {
             "plate_shear_work_j": plate,
             "plate_normal_work_j": normal,
@@ -95,19 +102,24 @@ def shear_history(
 
     ``stress_rows`` are the ``fix ave/time`` rows (step, σ_N, τ, gap, v_z) averaged over each sample
     interval, ``energy_rows`` (step, KE, rotational KE) at the samples; ``start_step`` is the step
-    the shear stage started from (the restart's).
+    the shear stage started from (the restart's): samples at or before it are dropped.
     """
     atoms_by_step = {f.step: _sorted_by_id(f) for f in atom_frames}
     stress_by_step = {int(r[0]): r for r in stress_rows}
     energy_by_step = {int(r[0]): r for r in energy_rows}
-    steps = [f.step for f in contact_frames if f.step in atoms_by_step and f.step in stress_by_step]
+    steps = sorted(
+        f.step
+        for f in contact_frames
+        if f.step > start_step and f.step in atoms_by_step and f.step in stress_by_step
+    )
     if len(steps) < 3:
         raise ValueError(f"need at least 3 common samples of atoms, contacts and stresses, got {len(steps)}")
     contacts_by_step = {f.step: f for f in contact_frames}
     first = atoms_by_step[steps[0]]
     sample_rows = first.column("type").astype(int) == SAMPLE_TYPE
     particle_id = first.column("id").astype(np.int64)[sample_rows]
-    dt_sample = setup.sample_every_steps * setup.timestep_s
+    step_arr = np.asarray(steps, dtype=np.int64)
+    interval_s = np.diff(np.concatenate([[start_step], step_arr])) * setup.timestep_s
     area = setup.length_x_m * setup.length_y_m
     n_s, n_p = len(steps), particle_id.size
     slip_work = np.zeros((n_s, n_p))
@@ -118,16 +130,15 @@ def shear_history(
             raise ValueError(f"atom dump at step {step}: particles changed (dump_modify sort id expected)")
         sample = slip_sample(atoms, contacts_by_step[step], setup)
         per_atom = np.zeros(atoms.n_rows)
-        half = 0.5 * sample.power_w * dt_sample
+        half = 0.5 * sample.power_w * interval_s[k]
         np.add.at(per_atom, sample.i, half)
         np.add.at(per_atom, sample.j, half)
         slip_work[k] = per_atom[sample_rows]
-        slip_total[k] = sample.power_w.sum() * dt_sample
-        damping[k] = sample.damping_power_w.sum() * dt_sample
+        slip_total[k] = sample.power_w.sum() * interval_s[k]
+        damping[k] = sample.damping_power_w.sum() * interval_s[k]
         elastic[k] = sample.elastic_energy_j.sum()
         kinetic[k] = energy_by_step[step][1:3].sum() if step in energy_by_step else np.nan
     stress = np.array([stress_by_step[s] for s in steps])
-    step_arr = np.asarray(steps, dtype=np.int64)
     travel = setup.plate_speed_m_s * setup.timestep_s * (step_arr - start_step)
     strain_increment = np.diff(np.concatenate([[0.0], travel])) / stress[:, 3]
     z_first = first.column("z")[sample_rows]
@@ -149,8 +160,8 @@ def shear_history(
         damping_j=damping,
         elastic_j=elastic,
         kinetic_j=kinetic,
-        plate_work_j=-stress[:, 2] * area * setup.plate_speed_m_s * dt_sample,
-        plate_normal_work_j=-stress[:, 1] * area * stress[:, 4] * dt_sample,
+        plate_work_j=-stress[:, 2] * area * setup.plate_speed_m_s * interval_s,
+        plate_normal_work_j=-stress[:, 1] * area * stress[:, 4] * interval_s,
         gravity_work_j=float(np.sum(masses * STANDARD_GRAVITY_M_S2 * (z_first - z_last))),
     )
 

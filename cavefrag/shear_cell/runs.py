@@ -1,54 +1,159 @@
-"""Shear-cell runs in LIGGGHTS: compaction to σ_N, the shear stage, and reading its outputs."""
+"""Shear-cell runs in LIGGGHTS: compaction to σ_N, the shear stage, and reading its outputs (DESIGN §6).
+
+Compaction holds the load until the sample is steady: after the deck's hold, and after each further
+hold of ``hold_steps`` (at most ``hold_extensions``), the mean σ_N over the last quarter of the hold
+must be within ``compaction_tolerance`` of the target and the gap must not drift by more than that
+fraction between the window's halves; otherwise the compaction fails with the numbers. The step the
+shear stage starts from is the one the restart holds, printed by the deck when it writes it.
+
+Binary dumps have no header: the rendered deck's dump lines are checked against the column tuples of
+:mod:`cavefrag.shear_cell.setup` before the shear run and again before its dumps are read.
+"""
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
+import numpy as np
+from numpy.typing import NDArray
+
 from cavefrag.liggghts.ave_time import read_ave_time
+from cavefrag.liggghts.dumps import DumpFrame
 from cavefrag.shear_cell.history import ShearHistory, shear_history
 from cavefrag.shear_cell.setup import (
     ATOM_COLUMNS,
     COMPACT_FILES,
+    CONTACT_COLUMNS,
+    CONTACT_DUMP_COLUMNS,
+    PGL_KEYWORDS,
     SHEAR_FILES,
     TEMPLATE,
     ShearCellSetup,
     deck_values,
+    hold_files,
 )
 
 SERVO_TOLERANCE = 0.05
 """The servo must hold the mean σ_N of the shear stage within 5 % of the target."""
+SHEAR_DECK = "shear.in"
+
+
+class CompactionError(ValueError):
+    """The compacted sample did not reach a steady σ_N and gap within the allowed holds."""
+
+
+def compaction_state(stress_rows: NDArray[np.float64], sigma_n_pa: float, window_steps: int) -> dict:
+    """Mean σ_N and gap over the last ``window_steps`` of ``fix ave/time`` rows (step, σ_N, τ, gap, v_z),
+    the relative σ_N error and the relative gap drift between the window's two halves."""
+    end = stress_rows[-1, 0]
+    window = stress_rows[stress_rows[:, 0] > end - window_steps]
+    if len(window) < 2:
+        window = stress_rows[-2:]
+    half = len(window) // 2
+    gap = float(window[:, 3].mean())
+    sigma = float(window[:, 1].mean())
+    return {
+        "sigma_n_pa": sigma,
+        "gap_m": gap,
+        "sigma_error": abs(sigma - sigma_n_pa) / sigma_n_pa,
+        "gap_drift": abs(float(window[half:, 3].mean() - window[:half, 3].mean())) / gap,
+        "window_steps": int(end - window[0, 0]) + int(window[1, 0] - window[0, 0]),
+    }
+
+
+def is_steady(state: dict, tolerance: float) -> bool:
+    """σ_N on target and the gap at rest, both within ``tolerance`` (relative)."""
+    return state["sigma_error"] <= tolerance and state["gap_drift"] <= tolerance
 
 
 def run_compaction(
     setup: ShearCellSetup, sigma_n_pa: float, workdir: str | Path, log_path: str | Path, ranks: int = 1
 ) -> dict:
-    """Build, fill, settle and load one sample to σ_N; writes ``compacted.restart`` in ``workdir``.
+    """Build, fill, settle and load one sample to σ_N, holding until steady; writes ``compacted.restart``.
 
-    Returns the run summary: particles inserted, gap and mean σ_N over the last ramp-free 20 % of
-    the hold, wall time and atom-steps per second.
+    Returns the run summary: particles inserted, mean σ_N and gap over the steadiness window, the
+    step the restart holds, holds used, wall time and atom-steps per second. Raises
+    :class:`CompactionError` with σ_N and the gap when the sample is not steady after the holds.
     """
     from cavefrag.liggghts.decks import render_template, write_deck
     from cavefrag.liggghts.runner import check_inserted, run_liggghts
 
-    workdir = Path(workdir)
+    workdir, log_path = Path(workdir), Path(log_path)
     deck = write_deck(
         workdir / "compact.in",
         render_template(TEMPLATE, "compact", deck_values(setup, sigma_n_pa, COMPACT_FILES)),
     )
     result = run_liggghts(deck, workdir, log_path, ranks=ranks)
     inserted = check_inserted(result, setup.particles)
-    stress = read_ave_time(workdir / COMPACT_FILES["stress_file"])
-    tail = stress[-max(1, len(stress) // 5) :]
+    window = max(setup.hold_steps // 4, 2 * setup.sample_every_steps)
+    state = compaction_state(read_ave_time(workdir / COMPACT_FILES["stress_file"]), sigma_n_pa, window)
+    wall, atom_steps_per_s, results = result.wall_time_s, [result.atom_steps_per_s], [result]
+    extension = 0
+    while not is_steady(state, setup.compaction_tolerance) and extension < setup.hold_extensions:
+        extension += 1
+        files = hold_files(extension)
+        deck = write_deck(
+            workdir / f"compact_hold{extension}.in",
+            render_template(TEMPLATE, "hold", deck_values(setup, sigma_n_pa, files)),
+        )
+        hold_log = log_path.with_name(f"{log_path.stem}_hold{extension}{log_path.suffix}")
+        result = run_liggghts(deck, workdir, hold_log, ranks=ranks)
+        results.append(result)
+        wall += result.wall_time_s
+        atom_steps_per_s.append(result.atom_steps_per_s)
+        state = compaction_state(read_ave_time(workdir / files["stress_file"]), sigma_n_pa, window)
+    restart_step = _restart_step(result)
+    if not is_steady(state, setup.compaction_tolerance):
+        raise CompactionError(
+            f"compaction not steady after {restart_step} steps ({extension} extra holds of "
+            f"{setup.hold_steps}): over the last {state['window_steps']} steps sigma_N "
+            f"{state['sigma_n_pa']:.1f} Pa vs target {sigma_n_pa:.1f} Pa ({state['sigma_error']:.2%} off), "
+            f"gap {state['gap_m']:.5g} m drifting {state['gap_drift']:.2%} (tolerance "
+            f"{setup.compaction_tolerance:.2%}; log: {result.log_path})"
+        )
     return {
         "sigma_n_target_pa": float(sigma_n_pa),
-        "sigma_n_end_pa": float(tail[:, 1].mean()),
-        "gap_m": float(tail[:, 3].mean()),
+        "sigma_n_end_pa": state["sigma_n_pa"],
+        "gap_m": state["gap_m"],
+        "sigma_error": state["sigma_error"],
+        "gap_drift": state["gap_drift"],
         "inserted": inserted,
-        "restart_step": int(stress[-1, 0]) + 1,
-        "wall_time_s": result.wall_time_s,
-        "atom_steps_per_s": result.atom_steps_per_s,
+        "restart_step": restart_step,
+        "hold_extensions_used": extension,
+        "wall_time_s": wall,
+        "atom_steps_per_s": float(np.mean(atom_steps_per_s)),
         "timestep_s": setup.timestep_s,
     }
+
+
+def _restart_step(result) -> int:
+    from cavefrag.liggghts.runner import LiggghtsError
+
+    if "restart_step" not in result.marks:
+        raise LiggghtsError(f"no 'CAVEFRAG restart_step' line in {result.log_path}")
+    return int(float(result.marks["restart_step"]))
+
+
+def _dump_line_columns(deck: str, command: str) -> list[tuple[str, ...]]:
+    return [tuple(m.group(1).split()) for m in re.finditer(rf"^{command}\s+(.*?)\s*$", deck, re.M)]
+
+
+def check_dump_columns(deck: str) -> None:
+    """Check a rendered shear deck's dump lines and ``compute pgl`` keywords against the tuples the
+    readers label the columns with (``ValueError`` naming what differs)."""
+    expected = {
+        "atom dump columns": (r"dump\s+sample_atoms\s+all\s+custom\s+\S+\s+\S+", ATOM_COLUMNS),
+        "contact dump columns": (r"dump\s+sample_contacts\s+all\s+local\s+\S+\s+\S+", CONTACT_DUMP_COLUMNS),
+        "compute pair/gran/local keywords": (r"compute\s+pgl\s+all\s+pair/gran/local", PGL_KEYWORDS),
+    }
+    for what, (command, columns) in expected.items():
+        found = _dump_line_columns(deck, command)
+        if not found:
+            raise ValueError(f"deck has no line for the {what} ({command!r})")
+        for listed in found:
+            if listed != columns:
+                raise ValueError(f"deck {what} {listed} differ from {columns} that the reader assumes")
 
 
 def run_shear(
@@ -65,17 +170,43 @@ def run_shear(
 
     workdir = Path(workdir)
     values = deck_values(setup, sigma_n_pa, SHEAR_FILES, setup.shear_steps(gap_m))
-    deck = write_deck(workdir / "shear.in", render_template(TEMPLATE, "shear", values))
+    text = render_template(TEMPLATE, "shear", values)
+    check_dump_columns(text)
+    deck = write_deck(workdir / SHEAR_DECK, text)
     return run_liggghts(deck, workdir, log_path, ranks=ranks, output_dirs=["post"])
 
 
-def read_shear_run(setup: ShearCellSetup, workdir: str | Path, start_step: int) -> ShearHistory:
-    """Read the shear run's dumps and logs in ``workdir`` into a :class:`ShearHistory`."""
+def _labelled_contacts(frames: list[DumpFrame]) -> list[DumpFrame]:
+    """Contact frames with their ``c_pgl[k]`` header checked and the columns named by meaning."""
+    out = []
+    for frame in frames:
+        if frame.columns != CONTACT_DUMP_COLUMNS:
+            raise ValueError(
+                f"contact dump at step {frame.step}: columns {frame.columns} "
+                f"differ from {CONTACT_DUMP_COLUMNS}"
+            )
+        out.append(DumpFrame(frame.step, frame.box_m, CONTACT_COLUMNS, frame.data, frame.tilt))
+    return out
+
+
+def read_shear_frames(workdir: str | Path) -> tuple[list[DumpFrame], list[DumpFrame]]:
+    """The atom and contact frames of the shear run in ``workdir``, columns checked and named.
+
+    The deck that wrote the dumps (``shear.in``) must list the columns the readers assume."""
     from cavefrag.liggghts.dumps import read_binary_dump, read_text_dump
 
     workdir = Path(workdir)
+    check_dump_columns((workdir / SHEAR_DECK).read_text())
     atoms = read_binary_dump(workdir / SHEAR_FILES["atoms_dump"], ATOM_COLUMNS)
-    contacts = read_text_dump(workdir / SHEAR_FILES["contacts_dump"])
+    return atoms, _labelled_contacts(read_text_dump(workdir / SHEAR_FILES["contacts_dump"]))
+
+
+def read_shear_run(setup: ShearCellSetup, workdir: str | Path, start_step: int) -> ShearHistory:
+    """Read the shear run's dumps and logs in ``workdir`` into a :class:`ShearHistory`.
+
+    ``start_step`` is the step the restart holds (``run_compaction``'s ``restart_step``)."""
+    workdir = Path(workdir)
+    atoms, contacts = read_shear_frames(workdir)
     return shear_history(
         atoms,
         contacts,

@@ -15,14 +15,48 @@ from typing import Any
 
 from cavefrag.constants import STANDARD_GRAVITY_M_S2
 from cavefrag.liggghts.contact import CONTACT_MODELS, ContactLaw
-from cavefrag.liggghts.decks import Choice, DeckPath, SlotValue
+from cavefrag.liggghts.decks import Choice, DeckPath, Identifiers, SlotValue
 from cavefrag.liggghts.timestep import check_timestep, damping_ratio, linear_contact_time_s, rayleigh_time_s
 
 TEMPLATE = "shear_cell.in"
 SAMPLE_TYPE, PLATE_TYPE = 1, 2
-ATOM_COLUMNS = ("id", "type", "radius", "mass", "x", "y", "z", "vx", "vy", "vz", "omegax", "omegay", "omegaz")
-CONTACT_COLUMNS = ("id1", "id2", "fnx", "fny", "fnz", "ftx", "fty", "ftz", "hx", "hy", "hz", "delta")
-"""Columns of the contact dump: c_pgl[13, 14, 16–25] of compute pair/gran/local."""
+ATOM_COLUMNS = (
+    *("id", "type", "radius", "mass", "x", "y", "z", "vx", "vy", "vz", "fx", "fy", "fz"),
+    *("omegax", "omegay", "omegaz", "tqx", "tqy", "tqz", "v_frozen"),
+)
+"""Columns of the binary atom dump, written into the deck from this tuple (a binary dump has no
+header). Forces and torques rebuild the half-step velocities of the force step (DESIGN §6);
+``v_frozen`` is 1 for the frozen bottom plate (``gmask(bottom)``), which LIGGGHTS treats as
+infinitely heavy, and 0 for the moved top plate and the sample."""
+
+PGL_LAYOUT = (
+    *(("pos", 6), ("vel", 6), ("id", 3), ("force", 3), ("force_normal", 3), ("force_tangential", 3)),
+    *(("torque", 3), ("torque_normal", 3), ("torque_tangential", 3), ("history", 3), ("contactArea", 1)),
+    *(("delta", 1), ("contactPoint", 3), ("ms_id", 2), ("heatFlux", 1)),
+)
+"""compute pair/gran/local: its columns come in this fixed order whatever order the keywords are
+listed in (``compute_pair_gran_local.cpp``, DESIGN §5), each keyword with its width; ``history``
+holds the 3 values of ``tangential history`` (the pair style here adds none)."""
+PGL_KEYWORDS = ("id", "history", "delta")
+"""Keywords of the shear deck's ``compute pgl``."""
+CONTACT_COLUMNS = ("id1", "id2", "periodic", "hx", "hy", "hz", "delta")
+"""The values of the ``PGL_KEYWORDS`` columns in order: ids, periodic-ghost flag, tangential history
+of particle 1 relative to 2 (m), overlap (m)."""
+
+
+def pgl_column_names(keywords: tuple[str, ...] = PGL_KEYWORDS) -> tuple[str, ...]:
+    """The ``c_pgl[k]`` names of the columns that ``compute pgl … <keywords>`` produces, in order."""
+    unknown = set(keywords) - {name for name, _ in PGL_LAYOUT}
+    if unknown:
+        raise ValueError(f"unknown compute pair/gran/local keywords {sorted(unknown)}")
+    count = sum(width for name, width in PGL_LAYOUT if name in keywords)
+    return tuple(f"c_pgl[{k}]" for k in range(1, count + 1))
+
+
+CONTACT_DUMP_COLUMNS = pgl_column_names()
+"""Columns of the contact dump (``dump local``, text with a header naming them)."""
+if len(CONTACT_DUMP_COLUMNS) != len(CONTACT_COLUMNS):
+    raise RuntimeError("CONTACT_COLUMNS do not match the compute pair/gran/local layout")
 
 
 DEM_CONFIG_KEYS: dict[str, tuple[str, ...]] = {
@@ -48,10 +82,11 @@ DEM_CONFIG_KEYS: dict[str, tuple[str, ...]] = {
         "settle_steps",
         "ramp_steps",
         "hold_steps",
+        "hold_extensions",
         "timestep_s",
         "seed",
     ),
-    "numerics": ("rayleigh_fraction", "timestep_fraction", "slip_tolerance"),
+    "numerics": ("rayleigh_fraction", "timestep_fraction", "slip_tolerance", "compaction_tolerance"),
 }
 """Whitelist of the config keys the shear-cell DEM runs read (and nothing else): the DEM rules get
 exactly these as params and the DEM results directory is keyed by their hash, so an edit of any
@@ -88,10 +123,12 @@ class ShearCellSetup:
     settle_steps: int
     ramp_steps: int
     hold_steps: int
+    hold_extensions: int
     timestep_s: float
     rayleigh_fraction: float
     seed: int
     slip_tolerance: float
+    compaction_tolerance: float
 
     @classmethod
     def from_config(cls, dem: Mapping[str, Mapping[str, Any]]) -> ShearCellSetup:
@@ -101,6 +138,7 @@ class ShearCellSetup:
         fields["kt_n_per_m"] = shear["kt_ratio"] * shear["kn_n_per_m"]
         fields["rayleigh_fraction"] = numerics["rayleigh_fraction"]
         fields["slip_tolerance"] = numerics["slip_tolerance"]
+        fields["compaction_tolerance"] = numerics["compaction_tolerance"]
         provisional = cls(**fields, timestep_s=math.nan)  # the critical times do not depend on dt
         dt = shear.get("timestep_s") or numerics["timestep_fraction"] * min(
             provisional.time_limits_s().values()
@@ -113,7 +151,14 @@ class ShearCellSetup:
     def contact_law(self) -> ContactLaw:
         """The sample's contact parameters, for the slip and energy estimators."""
         return ContactLaw(
-            self.contact_model, self.kn_n_per_m, self.kt_n_per_m, self.youngs_modulus_pa, self.poisson_ratio
+            model=self.contact_model,
+            kn_n_per_m=self.kn_n_per_m,
+            kt_n_per_m=self.kt_n_per_m,
+            youngs_modulus_pa=self.youngs_modulus_pa,
+            poisson_ratio=self.poisson_ratio,
+            restitution=self.restitution,
+            gamman_per_s=self.gamman_per_s,
+            gammat_per_s=self.gamman_per_s,  # the deck sets gammat = gamman
         )
 
     @property
@@ -209,6 +254,9 @@ def deck_values(
         "plate_speed_m_s": setup.plate_speed_m_s,
         "sample_every": setup.sample_every_steps,
         "shear_steps": shear_steps,
+        "pgl_keywords": Identifiers(PGL_KEYWORDS),
+        "atom_dump_columns": Identifiers(ATOM_COLUMNS),
+        "contact_dump_columns": Identifiers(CONTACT_DUMP_COLUMNS),
     }
     values.update({name: DeckPath(path) for name, path in files.items()})
     return values
@@ -229,6 +277,13 @@ def distinct_primes(start: int, count: int) -> list[int]:
 
 
 COMPACT_FILES = {"restart_file": "compacted.restart", "stress_file": "compact_stress.txt"}
+
+
+def hold_files(extension: int) -> dict[str, str]:
+    """Files of the ``extension``-th extra hold of the compaction (it rewrites the restart)."""
+    return {"restart_file": "compacted.restart", "stress_file": f"compact_stress_hold{extension}.txt"}
+
+
 SHEAR_FILES = {
     "restart_file": "compacted.restart",
     "stress_file": "shear_stress.txt",

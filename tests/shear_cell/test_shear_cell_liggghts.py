@@ -1,39 +1,59 @@
-"""Real LIGGGHTS runs of a tiny shear cell: servo, energy balance, refused and failing timesteps."""
+"""Real LIGGGHTS runs of a tiny shear cell: compaction, servo, energy budget, refused and failing steps."""
 
 from __future__ import annotations
 
 import dataclasses
+import re
 from pathlib import Path
 
 import h5py
 import numpy as np
 import pytest
 
-from cavefrag.config import load_config
 from cavefrag.liggghts.history import read_history, units_of, write_history
 from cavefrag.liggghts.runner import LiggghtsError, RunResult, check_inserted
 from cavefrag.shear_cell.history import history_datasets, load_history
-from cavefrag.shear_cell.runs import SERVO_TOLERANCE, read_shear_run, run_compaction, run_shear, servo_error
+from cavefrag.shear_cell.runs import (
+    SERVO_TOLERANCE,
+    read_shear_run,
+    run_compaction,
+    run_shear,
+    servo_error,
+)
 from cavefrag.shear_cell.setup import ShearCellSetup
+from tests.shear_cell.cells import cell, cell_config
 
-REPO = Path(__file__).resolve().parents[2]
 SIGMA_N_PA = 24.8e3
+BUDGET_TOLERANCE = 0.02  # the energy budget closes within ±2 % of the plate work
+COMPACTION_TOLERANCE = 0.02  # σ_N at the end of compaction within 2 % of the target
 pytestmark = pytest.mark.liggghts
 
 
 @pytest.fixture(scope="module")
 def setup() -> ShearCellSetup:
-    cfg = load_config(REPO / "config" / "ci.yaml")
-    shear = cfg["shear_cell"] | {"strain_target": 1.5}
-    return ShearCellSetup.from_config({"shear_cell": shear, "numerics": cfg["numerics"]})
+    return cell(strain_target=1.5)
+
+
+def _shear(setup, sigma_n_pa, workdir):
+    compact = run_compaction(setup, sigma_n_pa, workdir, workdir / "compact.log")
+    result = run_shear(setup, sigma_n_pa, compact["gap_m"], workdir, workdir / "shear.log")
+    return compact, result, read_shear_run(setup, workdir, compact["restart_step"]), workdir
 
 
 @pytest.fixture(scope="module")
 def sheared(setup, tmp_path_factory):
-    workdir = tmp_path_factory.mktemp("shear_cell")
-    compact = run_compaction(setup, SIGMA_N_PA, workdir, workdir / "compact.log")
-    result = run_shear(setup, SIGMA_N_PA, compact["gap_m"], workdir, workdir / "shear.log")
-    return compact, result, read_shear_run(setup, workdir, compact["restart_step"]), workdir
+    return _shear(setup, SIGMA_N_PA, tmp_path_factory.mktemp("shear_cell"))
+
+
+@pytest.fixture(scope="module")
+def sheared_150kpa(setup, tmp_path_factory):
+    return _shear(setup, 150e3, tmp_path_factory.mktemp("shear_cell_150kpa"))
+
+
+def steps_run(workdir: Path, prefix: str = "compact") -> int:
+    """Steps LIGGGHTS reports having run in the logs ``<prefix>*.log`` of ``workdir``."""
+    loops = re.compile(r"^Loop time of \S+ on \d+ procs for (\d+) steps", re.M)
+    return sum(int(n) for log in workdir.glob(f"{prefix}*.log") for n in loops.findall(log.read_text()))
 
 
 def test_compaction_inserts_all_particles_and_reaches_the_load(setup, sheared):
@@ -61,6 +81,43 @@ def test_slip_work_is_most_of_the_plate_work(sheared):
     assert -0.6 < history.tau_pa.mean() / history.sigma_n_pa.mean() < -0.1  # friction-like τ/σ
 
 
+@pytest.mark.parametrize("which", ["sheared", "sheared_150kpa"])
+def test_energy_budget_closes_on_the_plate_work(which, request):
+    """Plate work (shear + servo) + gravity = slip + damping + Δ(elastic + kinetic), within ±2 %."""
+    _, _, history, _ = request.getfixturevalue(which)
+    balance = history.energy_balance()
+    closure = balance["unaccounted_j"] / balance["plate_shear_work_j"]
+    assert abs(closure) < BUDGET_TOLERANCE, balance
+
+
+def test_stiff_cell_compaction_holds_until_the_plate_has_arrived(tmp_path):
+    """K_n = 3000 N/m: the fixed compaction ended at 3–4 kPa of 24.8 kPa and was accepted."""
+    stiff = cell(kn_n_per_m=3000.0)
+    try:
+        compact = run_compaction(stiff, SIGMA_N_PA, tmp_path, tmp_path / "compact.log")
+    except ValueError as error:  # the other acceptable outcome: a failure that gives the numbers
+        assert re.search(r"sigma_N .*Pa.*gap", str(error)), error
+        return
+    assert compact["sigma_n_end_pa"] == pytest.approx(SIGMA_N_PA, rel=COMPACTION_TOLERANCE)
+    assert compact["restart_step"] == steps_run(tmp_path)
+
+
+def test_compaction_that_is_not_steady_fails_with_the_numbers(tmp_path):
+    from cavefrag.shear_cell.runs import CompactionError
+
+    stiff = cell(kn_n_per_m=3000.0, hold_extensions=0)
+    with pytest.raises(
+        CompactionError, match=r"not steady after 14001 steps .* sigma_N \d+\.\d Pa vs target 24800"
+    ):
+        run_compaction(stiff, SIGMA_N_PA, tmp_path, tmp_path / "compact.log")
+
+
+def test_restart_step_is_the_restarts_own_when_sampling_does_not_divide_the_run(tmp_path):
+    odd = cell(sample_every_steps=64)
+    compact = run_compaction(odd, SIGMA_N_PA, tmp_path, tmp_path / "compact.log")
+    assert compact["restart_step"] == steps_run(tmp_path)
+
+
 def test_history_round_trips_through_hdf5_with_units_and_hash(sheared, tmp_path):
     _, _, history, _ = sheared
     path = write_history(
@@ -78,11 +135,9 @@ def test_history_round_trips_through_hdf5_with_units_and_hash(sheared, tmp_path)
 
 
 def test_oversized_timestep_is_refused_before_running(setup, tmp_path):
-    cfg = load_config(REPO / "config" / "ci.yaml")
+    cfg = cell_config(timestep_s=5e-5)
     with pytest.raises(ValueError, match="largest allowed timestep"):
-        ShearCellSetup.from_config(
-            {"shear_cell": cfg["shear_cell"] | {"timestep_s": 5e-5}, "numerics": cfg["numerics"]}
-        )
+        ShearCellSetup.from_config(cfg)
     assert list(tmp_path.iterdir()) == []  # nothing was rendered or run
 
 

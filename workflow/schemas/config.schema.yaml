@@ -295,6 +295,7 @@ properties:
       settle_steps: {type: integer, minimum: 0, maximum: 10000000, default: 20000, description: "gravity settling steps (-)"}
       ramp_steps: {type: integer, minimum: 1, maximum: 10000000, default: 10000, description: "steps ramping the normal load to σ_N (-)"}
       hold_steps: {type: integer, minimum: 1, maximum: 10000000, default: 15000, description: "steps holding σ_N before the restart is written (-)"}
+      hold_extensions: {type: integer, minimum: 0, maximum: 1000, default: 10, description: "further holds of hold_steps each allowed until σ_N and the gap are steady (numerics.compaction_tolerance); the compaction fails with the numbers when they are not (-)"}
       timestep_s: {type: [number, "null"], exclusiveMinimum: 0, maximum: 1.0, default: null, description: "DEM timestep (s); null = numerics.timestep_fraction × the critical time"}
       seed: {type: integer, minimum: 10000, maximum: 2000000000, default: 32452843, description: "random seed of the packing (-)"}
       ranks: {type: integer, minimum: 1, maximum: 256, default: 1, description: "MPI ranks per DEM run (-)"}
@@ -341,3 +342,4 @@ properties:
       rayleigh_fraction: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.2, description: "largest allowed timestep as a fraction of the critical time (Rayleigh, and linear contact time) (-)"}
       timestep_fraction: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.1, description: "automatic timestep as a fraction of the critical time (-)"}
       slip_tolerance: {type: number, minimum: 0, maximum: 0.5, default: 1.0e-3, description: "a contact slides when K_t|history| ≥ (1 − tol) μ|F_n| (-)"}
+      compaction_tolerance: {type: number, exclusiveMinimum: 0, maximum: 0.5, default: 0.01, description: "the compacted sample is steady when, over the last quarter of a hold, the mean σ_N is within this fraction of the target and the gap drifts by less than this fraction between the window's halves (-)"}

@@ -43,6 +43,8 @@ attrs = {
     "sample_every_steps": setup.sample_every_steps,
     "gravity_work_j": history.gravity_work_j,
     "slip_split": "half of each contact's slip work to each particle",
+    "slip_estimator": "force-step state (half-step velocities); slip rate = h_hat.v_t - d(mu|F_n|/K_t)/dt",
+    "start_step": compact["restart_step"],
 }
 write_history(snakemake.output.history, history_datasets(history), attrs, snakemake.params.config_hash)
 write_json(
