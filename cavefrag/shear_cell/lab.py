@@ -15,7 +15,7 @@ import pandas as pd
 from numpy.typing import ArrayLike, NDArray
 
 from cavefrag import checks
-from cavefrag.shear_cell.attrition import ExponentialFit, fit_exponential
+from cavefrag.shear_cell.exponential_fit import ExponentialFit, fit_exponential
 
 LAB_STRAIN_COLUMN = "shear_strain"
 LAB_FRACTION_COLUMN = "fraction_retained_largest_sieve"

@@ -10,6 +10,7 @@ import numpy as np
 import pandas as pd
 
 from cavefrag.shear_cell import attrition, lab
+from cavefrag.shear_cell.exponential_fit import fit_exponential
 
 PAPER = {"omega_hat": 0.03245, "omega_hat_se": 0.00027, "xi_b_study_xi": 0.0465, "xi_b_study_stress": 0.0393}
 """The paper's figures (§3.3) to compare with."""
@@ -51,7 +52,7 @@ def fit_table(
         # the same ⟨M⟩ against the mean normalised slip work instead of Γ: slip-rate fluctuations,
         # common to every ξ, drop out, and what is left is the non-exponential part of the decay
         work = np.concatenate([[0.0], np.cumsum(np.mean(run.slip_work_j / scale, axis=1))])
-        vs_work = attrition.fit_exponential(work, mean_m)
+        vs_work = fit_exponential(work, mean_m)
         rows.append(
             {
                 "study": study,

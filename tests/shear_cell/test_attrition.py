@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from cavefrag.shear_cell import attrition, lab
+from cavefrag.shear_cell import attrition, exponential_fit, lab
 
 R_M = 1.5e-3  # particle radius (m)
 KN = 2.5e3  # soft, PFC-like normal stiffness (N/m), DESIGN §6
@@ -79,7 +79,7 @@ def test_very_slow_decay_is_fitted_accurately():
     assert result.fit.rate == pytest.approx(expected_rate, rel=1e-6)
     gamma = np.linspace(0.0, 150.0, 41)
     for amplitude, rate in [(1.0, 7.0e-8), (0.98, 5.0e-8), (1.0, 2.0e-9)]:
-        fit = attrition.fit_exponential(gamma, amplitude * np.exp(-rate * gamma))
+        fit = exponential_fit.fit_exponential(gamma, amplitude * np.exp(-rate * gamma))
         assert fit.rate == pytest.approx(rate, rel=1e-6)
         assert fit.amplitude == pytest.approx(amplitude, rel=1e-12)
 
@@ -87,7 +87,7 @@ def test_very_slow_decay_is_fitted_accurately():
 @pytest.mark.parametrize(("amplitude", "rate"), [(1.0, 0.2), (0.9, 0.1), (1.0, 1.0e-3)])
 def test_strong_and_moderate_decays_are_fitted_exactly(amplitude, rate):
     gamma = np.linspace(0.0, 100.0, 51)  # k Γ_max up to 20: ⟨M⟩ down to 2e-9
-    fit = attrition.fit_exponential(gamma, amplitude * np.exp(-rate * gamma))
+    fit = exponential_fit.fit_exponential(gamma, amplitude * np.exp(-rate * gamma))
     assert fit.rate == pytest.approx(rate, rel=1e-8)
     assert fit.amplitude == pytest.approx(amplitude, rel=1e-8)
     assert fit.r2 == pytest.approx(1.0, abs=1e-12)
@@ -98,7 +98,7 @@ def test_fit_standard_errors_reflect_noise():
     gamma = np.linspace(0.0, 100.0, 201)
     rate, noise = 0.01, 1e-3
     y = np.exp(-rate * gamma) + noise * rng.standard_normal(gamma.size)
-    fit = attrition.fit_exponential(gamma, y)
+    fit = exponential_fit.fit_exponential(gamma, y)
     assert abs(fit.rate - rate) < 4 * fit.rate_se
     assert 0.0 < fit.rate_se < 1e-4
     assert fit.rms_residual == pytest.approx(noise, rel=0.2)
@@ -286,7 +286,7 @@ def test_input_errors_name_the_offending_value(tmp_path):
     with pytest.raises(ValueError, match=r"energy_scale must be a scalar or have one value per particle"):
         attrition.attritable_mass(work, 0.1, np.ones(3))
     with pytest.raises(ValueError, match="at least 3 points"):
-        attrition.fit_exponential([0.0, 1.0], [1.0, 0.5])
+        exponential_fit.fit_exponential([0.0, 1.0], [1.0, 0.5])
     with pytest.raises(ValueError, match=r"omega_hat must be finite and > 0, got 0\.0"):
         lab.xi_b(1e-3, 0.0)
     with pytest.raises(ValueError, match="work_per_strain_j must be finite and > 0"):
