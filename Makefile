@@ -6,7 +6,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.cavefrag-installed
 CORES ?= all
-# a mine file, or a base file followed by overlays: make run CONFIG="config/config.yaml config/ci.yaml"
+# a mine file (or an overlay with base:), or files merged in order: make run CONFIG="a.yaml b.yaml"
 CONFIG ?= config/config.yaml
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 APT_PACKAGES := liggghts openmpi-bin python3-venv python3-pip

@@ -27,6 +27,7 @@ from typing import Any, TypeVar
 
 import jsonschema
 import yaml
+from snakemake.utils import update_config
 
 from cavefrag import config_checks as checks
 from cavefrag.comminution import psd
@@ -62,34 +63,63 @@ def read_config_file(path: str | Path) -> dict[str, Any]:
 
 
 def merge_config_files(paths: Sequence[str | Path]) -> dict[str, Any]:
-    """The files read strictly and merged in order as Snakemake merges several ``--configfile``."""
-    from snakemake.utils import update_config
-
+    """The files read strictly and merged in order as Snakemake merges several ``--configfile``
+    (nested sections key by key, a later file wins, lists replaced), each after its ``base`` chain."""
     if not paths:
         raise ConfigError(NO_CONFIGFILE)
     merged: dict[str, Any] = {}
     for path in paths:
-        update_config(merged, read_config_file(path))
+        update_config(merged, _with_bases(Path(path), ()))
+    return merged
+
+
+BASE_KEY = "base"
+"""Top-level key of an overlay file: the path (relative to the overlay's own folder) of the file it
+overlays. The base is read first and the overlay's keys merged on top; it may have a base itself."""
+
+
+def _with_bases(path: Path, chain: tuple[Path, ...]) -> dict[str, Any]:
+    raw = read_config_file(path)
+    base = raw.pop(BASE_KEY, None)
+    if base is None:
+        return raw
+    if not isinstance(base, str) or not base:
+        raise ConfigError(f"config key '{BASE_KEY}' = {base!r} in {path}: must be the path of a config file")
+    base_path = path.parent / base
+    here = path.resolve()
+    if base_path.resolve() in (*chain, here):
+        raise ConfigError(f"config key '{BASE_KEY}' = {base!r} in {path}: the chain of bases loops back")
+    if not base_path.is_file():
+        raise ConfigError(
+            f"config key '{BASE_KEY}' = {base!r} in {path}: no such file {base_path} "
+            "(relative to the overlay's folder)"
+        )
+    merged = _with_bases(base_path, (*chain, here))
+    update_config(merged, raw)
     return merged
 
 
 def load_config(*paths: str | Path) -> dict[str, Any]:
-    """Read one or more YAML config files (merged in order, later wins), validate, fill defaults."""
+    """Read one or more YAML config files (each after its ``base`` chain; merged in order, later
+    wins), validate, fill defaults."""
     return validate_config(merge_config_files(paths))
 
 
-def validate_workflow_config(config: dict[str, Any], configfiles: Sequence[str | Path]) -> None:
-    """Validate Snakemake's ``config`` in place (defaults filled); call from ``common.smk`` as
-    ``validate_workflow_config(config, workflow.configfiles)``.
+def validate_workflow_config(
+    config: dict[str, Any], configfiles: Sequence[str | Path], overrides: Mapping[str, Any] | None = None
+) -> None:
+    """Make Snakemake's ``config`` exactly what :func:`load_config` gives for the same files, plus
+    ``--config`` overrides; call from ``common.smk`` as
+    ``validate_workflow_config(config, workflow.configfiles, workflow.config_settings.config)``.
 
-    Each config file is re-read strictly (Snakemake's own reader keeps the last of two equal keys);
-    the dict itself is what is validated, so ``--config`` overrides count. Raises :class:`ConfigError`
-    with the one-line message of :func:`load_config`.
+    The files are re-read strictly (Snakemake's own reader keeps the last of two equal keys and
+    knows no ``base``), merged, overridden, validated and written into ``config`` in place, defaults
+    filled. Raises :class:`ConfigError` with the one-line message of :func:`load_config`.
     """
-    if not configfiles:
-        raise ConfigError(NO_CONFIGFILE)
-    for path in configfiles:
-        read_config_file(path)
+    merged = merge_config_files(configfiles)
+    update_config(merged, dict(overrides or {}))
+    config.clear()
+    config.update(merged)
     _validate_in_place(config)
 
 

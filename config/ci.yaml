@@ -1,7 +1,10 @@
-# CI-sized OVERLAY on the default mine, for tests on 2 cores. Not a mine on its own: give it after
-# the base file, which Snakemake (and cavefrag.config.load_config) merge in order, later file wins:
-#   snakemake --cores 2 --configfile config/config.yaml config/ci.yaml
-# Only the keys below differ from config/config.yaml: a coarser size grid and a small shear cell.
+# CI-sized OVERLAY on the default mine, for tests on 2 cores: `base` names the file it overlays
+# (relative to this folder); its keys are read first and the keys below replace them (sections
+# merge key by key, lists are replaced whole), in Snakemake and in cavefrag.config.load_config:
+#   snakemake --cores 2 --configfile config/ci.yaml
+# Only these keys differ from config/config.yaml: a coarser size grid and a small shear cell.
+base: config.yaml
+
 mine:
   name: ci
   description: "CI-sized overlay of the default example mine"

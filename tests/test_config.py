@@ -15,7 +15,7 @@ REPO = Path(__file__).resolve().parent.parent
 SHIPPED = [
     (REPO / "config" / "config.yaml",),
     *((path,) for path in sorted((REPO / "config" / "mines").glob("*.yaml"))),
-    (REPO / "config" / "config.yaml", REPO / "config" / "ci.yaml"),  # ci.yaml is an overlay
+    (REPO / "config" / "ci.yaml",),  # an overlay with base: config.yaml
 ]
 
 

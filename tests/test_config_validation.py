@@ -342,10 +342,13 @@ def test_workflow_config_without_configfile_tells_what_to_pass():
         cfgmod.validate_workflow_config({}, [])
 
 
-def test_workflow_config_fills_defaults_in_place(base):
-    config = copy.deepcopy(base)
-    del config["size_classes"]
-    cfgmod.validate_workflow_config(config, [str(BASE)])
+def test_workflow_config_fills_defaults_in_place(base, tmp_path):
+    raw = copy.deepcopy(base)
+    del raw["size_classes"]
+    path = _write(tmp_path, yaml.safe_dump(raw))
+    config = copy.deepcopy(raw)  # what Snakemake made of the file
+    cfgmod.validate_workflow_config(config, [path])
+    assert config == cfgmod.load_config(path)
     assert config["size_classes"]["top_m"] == 4.0
     assert config["shear_cell"]["particles"] == 1500
     assert math.isclose(config["cave"]["nominal"]["void_ratio"], 0.35 / 0.65)  # derived from porosity
@@ -353,9 +356,8 @@ def test_workflow_config_fills_defaults_in_place(base):
 
 def test_workflow_config_error_is_one_line(base):
     config = copy.deepcopy(base)
-    config["ore"]["a_pct"] = 162.0
-    with pytest.raises(ConfigError) as info:
-        cfgmod.validate_workflow_config(config, [str(BASE)])
+    with pytest.raises(ConfigError) as info:  # a --config override merges on top of the files
+        cfgmod.validate_workflow_config(config, [str(BASE)], {"ore": {"a_pct": 162.0}})
     assert str(info.value) == "config key 'ore.a_pct' = 162.0: 162.0 is greater than the maximum of 100"
 
 

@@ -17,7 +17,7 @@ rule's threads: the same physics on any number of ranks)."""
 
 @pytest.fixture(scope="module")
 def cfg() -> dict:
-    return load_config(REPO / "config" / "config.yaml", REPO / "config" / "ci.yaml")
+    return load_config(REPO / "config" / "ci.yaml")
 
 
 @pytest.mark.parametrize("section", sorted(DEM_CONFIG_KEYS))

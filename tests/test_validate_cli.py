@@ -15,7 +15,7 @@ def validate(*paths: str | Path) -> subprocess.CompletedProcess:
 
 
 def test_shipped_configs_pass():
-    for files in (["config/config.yaml"], ["config/config.yaml", "config/ci.yaml"],
+    for files in (["config/config.yaml"], ["config/ci.yaml"], ["config/config.yaml", "config/ci.yaml"],
                   ["config/mines/deep_strong.yaml"], ["config/mines/shallow_weak.yaml"]):  # fmt: skip
         done = validate(*files)
         assert done.returncode == 0 and done.stdout.startswith("config ok: mine"), done.stderr
@@ -32,7 +32,10 @@ def test_non_utf8_file_gives_one_line_naming_the_file_not_a_traceback(tmp_path):
     ]
 
 
-def test_overlay_alone_is_not_a_mine():
-    done = validate("config/ci.yaml")
+def test_overlay_without_its_base_is_not_a_mine(tmp_path):
+    overlay = tmp_path / "ci.yaml"
+    overlay.write_text("\n".join(line for line in (REPO / "config" / "ci.yaml").read_text().splitlines()
+                                 if not line.startswith("base:")))  # fmt: skip
+    done = validate(overlay)
     assert done.returncode == 1
     assert "config error: config key '<top level>': 'primary_psd' is a required property" in done.stderr

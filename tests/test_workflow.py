@@ -1,8 +1,8 @@
 """Real Snakemake runs, from the root of a copy of the repository exactly as the README runs them.
 
-The CI run is `snakemake --cores 2 --configfile config/config.yaml config/ci.yaml` (an explicit
-overlay); other mines are given alone. Dry runs (`-n`) on the finished CI run check that an edit
-re-runs only the rules it touches.
+The CI run is `snakemake --cores 2 --configfile config/ci.yaml` (an overlay whose `base:` is the
+default mine); other mines are given alone, further overlays as more files after --configfile.
+Dry runs (`-n`) on the finished CI run check that an edit re-runs only the rules it touches.
 """
 
 from __future__ import annotations
@@ -45,9 +45,7 @@ def repo_copy(dest: Path) -> Path:
     return dest
 
 
-def snakemake(
-    root: Path, *args: str, configfiles: tuple[str, ...] = (BASE, CI)
-) -> subprocess.CompletedProcess:
+def snakemake(root: Path, *args: str, configfiles: tuple[str, ...] = (CI,)) -> subprocess.CompletedProcess:
     """``snakemake <args> --configfile <files>`` in ``root`` (targets must come before --configfile)."""
     command = [*SNAKEMAKE, *args]
     if configfiles:
@@ -90,7 +88,7 @@ def ci_root(tmp_path_factory) -> Path:
 
 @pytest.fixture(scope="module")
 def ci_results(ci_root) -> tuple[Path, dict]:
-    return ci_root / "results" / "ci", load_config(REPO / BASE, REPO / CI)
+    return ci_root / "results" / "ci", load_config(REPO / CI)
 
 
 def test_every_stage_csv_is_a_normalised_psd_getting_finer(ci_results):
@@ -207,25 +205,33 @@ def test_finished_run_has_nothing_to_do(ci_root):
 
 def test_changing_the_xi_list_reruns_no_liggghts_rule(ci_root):
     extra = write_overlay(ci_root, "xi.yaml", {"shear_cell": {"study_xi": {"xi": [0.002, 0.02, 0.2, 1.0]}}})
-    jobs = planned_jobs(snakemake(ci_root, "-n", configfiles=(BASE, CI, extra)))
+    jobs = planned_jobs(snakemake(ci_root, "-n", configfiles=(CI, extra)))
     assert "attrition_fits" in jobs and "shear_charts" in jobs
     assert not DEM_RULES & set(jobs), jobs
 
 
 def test_changing_an_ore_or_circuit_value_reruns_no_liggghts_rule(ci_root):
     ore = write_overlay(ci_root, "ore.yaml", {"ore": {"a_pct": 60.0}})
-    jobs = planned_jobs(snakemake(ci_root, "-n", configfiles=(BASE, CI, ore)))
+    jobs = planned_jobs(snakemake(ci_root, "-n", configfiles=(CI, ore)))
     assert {"cave_nominal", "circuit", "cave_to_mill"} <= set(jobs) and not DEM_RULES & set(jobs), jobs
     devices = load_config(REPO / BASE)["circuit"]["devices"]
     devices[2]["t10_pct"] = 9.0  # the gyratory
     circuit = write_overlay(ci_root, "circuit.yaml", {"circuit": {"devices": devices}})
-    jobs = planned_jobs(snakemake(ci_root, "-n", configfiles=(BASE, CI, circuit)))
+    jobs = planned_jobs(snakemake(ci_root, "-n", configfiles=(CI, circuit)))
     assert "circuit" in jobs and "cave_nominal" not in jobs and not DEM_RULES & set(jobs), jobs
+
+
+def test_config_override_on_the_command_line_merges_like_a_file(ci_root):
+    done = snakemake(ci_root, "-n", "--config", "mine={name: other}")  # the rest of `mine` is kept
+    jobs = planned_jobs(done)
+    assert {"primary_psd", "cave_nominal", "circuit", "config_used"} <= set(jobs), jobs
+    assert not DEM_RULES & set(jobs)  # the mine's name is not a DEM key
+    assert "results/other/summary.json" in done.stdout + done.stderr
 
 
 def test_changing_mpi_ranks_reruns_only_the_config_record(ci_root):
     ranks = write_overlay(ci_root, "ranks.yaml", {"shear_cell": {"ranks": 2}})
-    assert set(planned_jobs(snakemake(ci_root, "-n", configfiles=(BASE, CI, ranks)))) == {
+    assert set(planned_jobs(snakemake(ci_root, "-n", configfiles=(CI, ranks)))) == {
         "config_used",
         "all",
     }
@@ -233,7 +239,7 @@ def test_changing_mpi_ranks_reruns_only_the_config_record(ci_root):
 
 def test_changing_the_contact_stiffness_reruns_the_dem(ci_root):
     kn = write_overlay(ci_root, "kn.yaml", {"shear_cell": {"kn_n_per_m": 2000.0}})
-    jobs = planned_jobs(snakemake(ci_root, "-n", configfiles=(BASE, CI, kn)))
+    jobs = planned_jobs(snakemake(ci_root, "-n", configfiles=(CI, kn)))
     n_sigma = len(set(load_config(REPO / BASE)["shear_cell"]["study_stress"]["sigma_n_pa"]) | {24800.0})
     assert jobs.get("shear_compact") == n_sigma and jobs.get("shear_run") == n_sigma, jobs
     assert "cave_nominal" not in jobs and "circuit" not in jobs
@@ -242,11 +248,9 @@ def test_changing_the_contact_stiffness_reruns_the_dem(ci_root):
 def test_mpi_ranks_follow_the_cores_snakemake_grants(tmp_path):
     root = repo_copy(tmp_path)
     ranks = write_overlay(root, "ranks.yaml", {"shear_cell": {"ranks": 2}})
-    dem_dir = (
-        Path("results/shear_cell") / f"dem_{config_hash(dem_params(load_config(REPO / BASE, REPO / CI)))}"
-    )
+    dem_dir = Path("results/shear_cell") / f"dem_{config_hash(dem_params(load_config(REPO / CI)))}"
     target = dem_dir / "sigma_24800Pa" / "compact.json"
-    done = snakemake(root, str(target), "--cores", "1", configfiles=(BASE, CI, ranks))
+    done = snakemake(root, str(target), "--cores", "1", configfiles=(CI, ranks))
     assert done.returncode == 0, done.stderr[-3000:]
     log = (root / target.parent / "compact.liggghts.log").read_text()
     assert " on 1 procs " in log and " on 2 procs " not in log  # --cores 1 caps ranks = threads
@@ -269,7 +273,7 @@ def test_outputs_name_no_machine_paths(ci_root):
 def test_bad_config_fails_before_any_job_with_one_line(tmp_path):
     root = repo_copy(tmp_path)
     bad = write_overlay(root, "bad.yaml", {"ore": {"a_pct": 162.0}})
-    done = snakemake(root, "--cores", "1", configfiles=(BASE, CI, bad))
+    done = snakemake(root, "--cores", "1", configfiles=(CI, bad))
     assert done.returncode != 0
     output = done.stdout + done.stderr
     assert "config key 'ore.a_pct' = 162.0: 162.0 is greater than the maximum of 100" in output

@@ -20,7 +20,7 @@ from cavefrag.shear_cell.setup import (
 )
 
 REPO = Path(__file__).resolve().parents[2]
-CI_FILES = (REPO / "config" / "config.yaml", REPO / "config" / "ci.yaml")  # base + CI overlay
+CI_FILES = (REPO / "config" / "ci.yaml",)  # the CI overlay (its base: config.yaml)
 INJECTION = "0.5\nshell rm -rf /"
 
 

@@ -4,8 +4,9 @@ from cavefrag.config_checks import PRIMARY_STAGE
 from cavefrag.hybrid.products import CAVE_STAGES
 
 # The given --configfile(s) re-read strictly (UTF-8, no duplicate keys), validated with the same
-# one-line messages as cavefrag.config.load_config, schema defaults filled into `config` in place.
-validate_workflow_config(config, workflow.configfiles)
+# one-line messages as cavefrag.config.load_config (overlay `base:` chains and --config overrides
+# applied the same way), schema defaults filled into `config` in place.
+validate_workflow_config(config, workflow.configfiles, workflow.config_settings.config)
 
 MINE = config["mine"]["name"]
 RESULTS = f"results/{MINE}"  # a mine's outputs; the name comes from its own config file
