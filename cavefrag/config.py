@@ -4,9 +4,10 @@ The JSON Schema in ``workflow/schemas/config.schema.yaml`` is the one descriptio
 (types, units, ranges, defaults). :func:`load_config` (files) and :func:`validate_workflow_config`
 (Snakemake's ``config``, from ``workflow/rules/common.smk``) run the same steps:
 
-1. every file is read strictly (:mod:`cavefrag.yaml_strict`: UTF-8, no duplicate keys) and several
-   files are merged in order exactly as Snakemake merges several ``--configfile`` (later file wins,
-   mappings merged recursively, lists replaced);
+1. every file is read strictly (:mod:`cavefrag.yaml_strict`: UTF-8, no duplicate keys), an
+   overlay after the chain of files its ``base:`` key names, and several files are merged in order
+   exactly as Snakemake merges several ``--configfile`` (later file wins, mappings merged
+   recursively, lists replaced); the workflow's ``--config`` overrides go on top;
 2. the schema, with NaN/±inf refused everywhere (JSON Schema bounds compare false with NaN);
 3. the schema defaults are filled in by ``snakemake.utils.validate`` (as in the workflow) and
    ``cave.nominal.void_ratio`` is derived from ``mine.bulk_porosity`` when it is not given;
@@ -205,7 +206,17 @@ def _built(key: str, build: Callable[..., T], *args: Any) -> T:
         ) from exc
 
 
+def config_hash(values: Mapping[str, Any]) -> str:
+    """Short SHA-256 (12 hex digits) of a JSON-serialisable mapping of config values, key order ignored.
+
+    DEM results are keyed by the hash of exactly the values their rules receive as params (e.g.
+    :func:`cavefrag.shear_cell.setup.dem_params`), so an edit outside them never re-runs LIGGGHTS.
+    """
+    return hashlib.sha256(json.dumps(values, sort_keys=True).encode()).hexdigest()[:12]
+
+
 __all__ = [
+    "BASE_KEY",
     "MAX_SIZE_CLASSES",
     "NO_CONFIGFILE",
     "RESERVED_STAGES",
@@ -220,12 +231,3 @@ __all__ = [
     "validate_config",
     "validate_workflow_config",
 ]
-
-
-def config_hash(values: Mapping[str, Any]) -> str:
-    """Short SHA-256 (12 hex digits) of a JSON-serialisable mapping of config values, key order ignored.
-
-    DEM results are keyed by the hash of exactly the values their rules receive as params (e.g.
-    :func:`cavefrag.shear_cell.setup.dem_params`), so an edit outside them never re-runs LIGGGHTS.
-    """
-    return hashlib.sha256(json.dumps(values, sort_keys=True).encode()).hexdigest()[:12]
