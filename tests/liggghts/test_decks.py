@@ -9,7 +9,15 @@ from pathlib import Path
 import pytest
 
 from cavefrag.config import ConfigError, load_config, merge_config_files, validate_config
-from cavefrag.liggghts.decks import Choice, DeckPath, format_slot, render, render_template, write_deck
+from cavefrag.liggghts.decks import (
+    Choice,
+    DeckPath,
+    Records,
+    format_slot,
+    render,
+    render_template,
+    write_deck,
+)
 from cavefrag.shear_cell.setup import (
     COMPACT_FILES,
     SHEAR_FILES,
@@ -98,3 +106,67 @@ def test_timestep_above_the_rayleigh_limit_is_refused_with_the_largest_allowed(s
         match=r"timestep 0.0001 s exceeds 0.2 x the Rayleigh time .* largest allowed timestep is 9.9\d*e-06",
     ):
         ShearCellSetup.from_config({"shear_cell": shear, "numerics": cfg["numerics"]})
+
+
+LOOP_TEMPLATE = """#@section cave
+#@for dp in drawpoints
+region dp_{{dp.id}} block {{dp.x_lo_m}} {{dp.x_hi_m}} 0 {{width_m}} units box
+#@for side in sides
+fix wall_{{dp.id}}_{{side.id}} all wall/gran model {{side.model}}
+#@end
+#@end
+run {{steps}}
+"""
+
+
+def drawpoints(*x_lo: float) -> Records:
+    return Records([{"id": i, "x_lo_m": x, "x_hi_m": x + 4.5} for i, x in enumerate(x_lo)])
+
+
+def test_a_loop_repeats_its_lines_once_per_record_with_that_records_values():
+    sides = Records([{"id": 1, "model": Choice("hertz", ("hertz", "hooke"))}])
+    deck = render(LOOP_TEMPLATE, "cave", {"drawpoints": drawpoints(0.0, 15.0, 30.0), "sides": sides,
+                                          "width_m": 18.0, "steps": 100})  # fmt: skip
+    assert re.findall(r"^region .*$", deck, re.M) == [
+        "region dp_0 block 0.0 4.5 0 18.0 units box",
+        "region dp_1 block 15.0 19.5 0 18.0 units box",
+        "region dp_2 block 30.0 34.5 0 18.0 units box",
+    ]
+    assert re.findall(r"^fix .*$", deck, re.M) == [
+        f"fix wall_{i}_1 all wall/gran model hertz" for i in range(3)
+    ]
+    assert "#@" not in deck and "{{" not in deck and deck.endswith("run 100\n")
+
+
+def test_an_empty_loop_renders_nothing():
+    deck = render(LOOP_TEMPLATE, "cave", {"drawpoints": Records([]), "sides": Records([]), "width_m": 1.0,
+                                          "steps": 1})  # fmt: skip
+    assert deck == "run 1\n"
+
+
+@pytest.mark.parametrize("bad", [INJECTION, "hertz", float("nan"), True, None])
+def test_record_fields_take_checked_values_only(bad):
+    with pytest.raises(ValueError, match=r"deck slot '\[1\]\.x_lo_m'"):
+        Records([{"x_lo_m": 0.0}, {"x_lo_m": bad}])
+
+
+@pytest.mark.parametrize(
+    ("template", "values", "message"),
+    [
+        ("#@section s\n#@for dp in dps\nx {{dp.y}}\n#@end\n", {"dps": drawpoints(0.0)}, "have no field 'y'"),
+        ("#@section s\nx {{dp.id}}\n", {}, r"'dp.id' is used outside its #@for loop"),
+        ("#@section s\n#@for dp in dps\nx {{dp.id}}\n", {"dps": drawpoints(0.0)}, "has no #@end"),
+        ("#@section s\nx 1\n#@end\n", {}, "#@end without a #@for"),
+        ("#@section s\n#@for dp in dps\n#@end\n", {"dps": 3}, "needs Records, got int"),
+        ("#@section s\nx {{dps}}\n", {"dps": drawpoints(0.0)}, "use it in a #@for loop"),
+        ("#@section s\n#@for dp in dps\n#@end\n", {}, r"needs values for \['dps'\]"),
+    ],
+)
+def test_loop_mistakes_are_errors_before_a_deck_exists(template, values, message):
+    with pytest.raises(ValueError, match=message):
+        render(template, "s", values)
+
+
+def test_records_need_the_same_fields_in_every_row():
+    with pytest.raises(ValueError, match=r"record 1 has fields \['x'\], record 0 has \['id', 'x'\]"):
+        Records([{"id": 0, "x": 1.0}, {"x": 2.0}])
