@@ -143,6 +143,21 @@ def mine_file(root: Path, name: str, drop: tuple[str, ...] = (), **sections) -> 
     return write_overlay(root, name, data)
 
 
+def test_two_mines_share_the_dem_runs_but_never_overwrite_each_others_studies(ci_root):
+    studies = {"study_xi": {"xi": [0.002, 0.02]}}
+    spec = {"base": CI, "mine": {"name": "other"}, "shear_cell": studies}
+    other = write_overlay(ci_root, "other.yaml", spec)
+    done = snakemake(ci_root, "results/other/shear_cell/xi_b.json", "--cores", "2", configfiles=(other,))
+    jobs = re.findall(r"^(?:local)?rule (\w+):", done.stdout + done.stderr, re.M)
+    assert done.returncode == 0 and "attrition_fits" in jobs and not DEM_RULES & set(jobs), done.stderr[
+        -2000:
+    ]
+    ours = pd.read_csv(ci_root / "results" / "other" / "shear_cell" / "attrition_fits.csv")
+    ci = pd.read_csv(ci_root / "results" / "ci" / "shear_cell" / "attrition_fits.csv")
+    assert sorted(ours[ours.study == "xi"].xi) == [0.002, 0.02]
+    assert sorted(ci[ci.study == "xi"].xi) == [0.001, 0.01, 0.1, 1.0]  # untouched
+
+
 def test_mine_file_without_size_classes_gets_the_schema_defaults(tmp_path):
     root = repo_copy(tmp_path)
     name = mine_file(root, "nogrid.yaml", drop=("size_classes",))
@@ -264,7 +279,7 @@ def test_outputs_name_no_machine_paths(ci_root):
         if path.suffix in {".json", ".yaml", ".csv"}:
             text = path.read_text()
             assert str(ci_root) not in text and str(REPO) not in text and '"/' not in text, path
-    lab = json.loads((ci_root / "results" / "shear_cell" / "xi_b.json").read_text())["lab"]["csv"]
+    lab = json.loads((ci_root / "results" / "ci" / "shear_cell" / "xi_b.json").read_text())["lab"]["csv"]
     shipped = REPO / "cavefrag" / "data" / "bridgwater_extrudate_c_reconstructed.csv"
     assert lab["path"] == "package:cavefrag/data/bridgwater_extrudate_c_reconstructed.csv"
     assert lab["sha256"] == __import__("hashlib").sha256(shipped.read_bytes()).hexdigest()
@@ -288,7 +303,7 @@ def test_snakemake_lint_is_clean(ci_root):
 
 
 def test_shear_cell_branch_invariants(ci_root):
-    shear = ci_root / "results" / "shear_cell"
+    shear = ci_root / "results" / "ci" / "shear_cell"
     curves = pd.read_csv(shear / "attrition_curves.csv")
     for _, group in curves.groupby(["study", "xi", "sigma_n_pa"]):
         assert np.all((group.mean_m > 0.0) & (group.mean_m <= 1.0))

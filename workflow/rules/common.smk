@@ -11,6 +11,7 @@ validate_workflow_config(config, workflow.configfiles, workflow.config_settings.
 MINE = config["mine"]["name"]
 RESULTS = f"results/{MINE}"  # a mine's outputs; the name comes from its own config file
 LOGS = f"logs/{MINE}"
+SHEAR_RESULTS = f"{RESULTS}/shear_cell"  # this mine's studies; the DEM runs are shared by hash
 CIRCUIT_STAGES = [device["name"] for device in config["circuit"]["devices"]]
 STAGES = [PRIMARY_STAGE, *CAVE_STAGES, *CIRCUIT_STAGES]
 
@@ -36,8 +37,8 @@ def all_outputs():
 
 
 SHEAR_OUTPUTS = [
-    "results/shear_cell/attrition_fits.csv",
-    "results/shear_cell/xi_b.json",
-    "results/shear_cell/attrition_vs_strain.png",
-    "results/shear_cell/stress_study.png",
+    f"{SHEAR_RESULTS}/attrition_fits.csv",
+    f"{SHEAR_RESULTS}/xi_b.json",
+    f"{SHEAR_RESULTS}/attrition_vs_strain.png",
+    f"{SHEAR_RESULTS}/stress_study.png",
 ]

@@ -56,17 +56,17 @@ rule attrition_fits:
         histories=expand(f"{SHEAR_DIR}/sigma_{{sigma}}Pa/history.h5", sigma=SHEAR_SIGMAS),
         lab=LAB_CSV,
     output:
-        fits="results/shear_cell/attrition_fits.csv",
-        curves="results/shear_cell/attrition_curves.csv",
-        xi_b="results/shear_cell/xi_b.json",
+        fits=f"{SHEAR_RESULTS}/attrition_fits.csv",
+        curves=f"{SHEAR_RESULTS}/attrition_curves.csv",
+        xi_b=f"{SHEAR_RESULTS}/xi_b.json",
     params:
         studies=SHEAR_STUDIES,
         normalisation=config["attrition"]["normalisation"],
         config_hash=SHEAR_HASH,
     log:
-        "logs/shear_cell/attrition_fits.log",
+        f"{LOGS}/shear_cell/attrition_fits.log",
     benchmark:
-        "results/shear_cell/benchmarks/attrition_fits.tsv"
+        f"{SHEAR_RESULTS}/benchmarks/attrition_fits.tsv"
     threads: 1
     conda:
         "../envs/cavefrag.yaml"
@@ -76,25 +76,25 @@ rule attrition_fits:
 
 rule shear_charts:
     input:
-        fits="results/shear_cell/attrition_fits.csv",
-        curves="results/shear_cell/attrition_curves.csv",
-        xi_b="results/shear_cell/xi_b.json",
+        fits=f"{SHEAR_RESULTS}/attrition_fits.csv",
+        curves=f"{SHEAR_RESULTS}/attrition_curves.csv",
+        xi_b=f"{SHEAR_RESULTS}/xi_b.json",
         lab=LAB_CSV,
     output:
         attrition=report(
-            "results/shear_cell/attrition_vs_strain.png",
+            f"{SHEAR_RESULTS}/attrition_vs_strain.png",
             caption="../report/attrition_vs_strain.rst",
             category="Shear cell",
         ),
         stress=report(
-            "results/shear_cell/stress_study.png",
+            f"{SHEAR_RESULTS}/stress_study.png",
             caption="../report/stress_study.rst",
             category="Shear cell",
         ),
     log:
-        "logs/shear_cell/shear_charts.log",
+        f"{LOGS}/shear_cell/shear_charts.log",
     benchmark:
-        "results/shear_cell/benchmarks/shear_charts.tsv"
+        f"{SHEAR_RESULTS}/benchmarks/shear_charts.tsv"
     threads: 1
     conda:
         "../envs/cavefrag.yaml"
