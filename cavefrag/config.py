@@ -174,6 +174,7 @@ def check_semantics(cfg: Mapping[str, Any]) -> None:
     Each section's owner builds its own objects (``from_config``); a failure is reported under the
     key that holds the offending value. The size-class count is checked before any grid exists.
     """
+    _built("mine.name", checks.check_mine_name, cfg["mine"])
     _built("size_classes", checks.check_size_class_count, cfg["size_classes"])
     primary = cfg["primary_psd"]
     if primary["model"] == "swebrec" and primary["x50_m"] >= primary["xmax_m"]:

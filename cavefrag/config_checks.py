@@ -20,6 +20,9 @@ RESERVED_STAGES: tuple[str, ...] = (PRIMARY_STAGE, *CAVE_STAGES, SAG_FEED_STAGE)
 """Workflow stage names besides the devices': a device of one of these names would overwrite that
 stage's PSD CSV and summary entry, so they are refused as device names."""
 
+SHARED_RESULTS = ("shear_cell",)
+"""Folders of ``results/`` that belong to no mine (the DEM runs shared by hash): not a mine name."""
+
 MAX_SIZE_CLASSES = 200
 """Most size classes (pan included) a sieve series may have. The breakage models build n × n
 product-passing and appearance matrices: measured peak ≈ 5 n² float64 (8 B) for one element per
@@ -101,6 +104,15 @@ def check_primary_below_top(primary: Mapping[str, Any], top_m: float) -> None:
                 f"{key_value(f'primary_psd.size_m[{index}]', size)}: must not exceed size_classes.top_m "
                 f"= {top_m!r} (the excess would be lumped into the top class)"
             )
+
+
+def check_mine_name(mine: Mapping[str, Any]) -> None:
+    """``results/<mine.name>/`` must not be a folder the workflow shares between mines."""
+    if mine["name"] in SHARED_RESULTS:
+        raise ValueError(
+            f"{key_value('mine.name', mine['name'])}: results/{mine['name']}/ holds the DEM runs of "
+            f"every mine (reserved: {', '.join(SHARED_RESULTS)})"
+        )
 
 
 def check_device_names(

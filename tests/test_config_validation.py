@@ -151,6 +151,13 @@ def test_device_named_like_a_workflow_stage_is_rejected(base, key, name):
     ) in rejected(base, key, name)
 
 
+def test_mine_named_like_the_shared_dem_folder_is_rejected(base):
+    assert (
+        "config key 'mine.name' = 'shear_cell': results/shear_cell/ holds the DEM runs of every mine "
+        "(reserved: shear_cell)"
+    ) in rejected(base, "mine.name", "shear_cell")
+
+
 def test_reserved_names_are_the_workflow_stages():
     from cavefrag.hybrid.products import CAVE_STAGES
 
