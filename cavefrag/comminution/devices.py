@@ -134,9 +134,7 @@ class Crusher:
     appearance: str | None = None
 
     def __post_init__(self) -> None:
-        _check_name(self)
-        _check_ore(self)
-        _check_appearance(self, self.ore.appearance.crushers)
+        _check_breaking_device(self, "crushers")
         _number(self, "k1_m", low=0.0, low_open=True)
         _number(self, "k2_m", low=0.0, low_open=True)
         _number(self, "k3", low=0.0, low_open=True)
@@ -187,9 +185,7 @@ class TransferPoint:
     appearance: str | None = None
 
     def __post_init__(self) -> None:
-        _check_name(self)
-        _check_ore(self)
-        _check_appearance(self, self.ore.appearance.low_energy)
+        _check_breaking_device(self, "low_energy")
         _number(self, "drop_height_m", low=0.0)
         if isinstance(self.count, bool) or not isinstance(self.count, numbers.Integral):
             raise ValueError(f"{_label(self)}: count must be an integer ≥ 1, got {self.count!r}")
@@ -216,9 +212,7 @@ class _Storage:
     appearance: str | None = None
 
     def __post_init__(self) -> None:
-        _check_name(self)
-        _check_ore(self)
-        _check_appearance(self, self.ore.appearance.low_energy)
+        _check_breaking_device(self, "low_energy")
         _number(self, "drop_height_m", low=0.0)
 
     def apply(self, grid: SizeGrid, retained: ArrayLike) -> NDArray[np.float64]:
@@ -298,8 +292,12 @@ def _check_ore(device: Any) -> None:
         raise ValueError(f"{_label(device)}: ore must be an OreBreakage, got {device.ore!r}")
 
 
-def _check_appearance(device: Any, default: str) -> None:
-    """Resolve ``device.appearance`` (``None``: ``default``, the ore's choice) and check the name."""
+def _check_breaking_device(device: Any, event: str) -> None:
+    """Name and ore of a device that breaks rock, and its appearance convention resolved: ``None``
+    takes the ore's choice for the ``event`` kind (``"crushers"`` or ``"low_energy"``)."""
+    _check_name(device)
+    _check_ore(device)
+    default = getattr(device.ore.appearance, event)
     name = default if device.appearance is None else device.appearance
     try:
         object.__setattr__(device, "appearance", check_convention(name))
