@@ -30,7 +30,7 @@ import jsonschema
 import yaml
 from snakemake.utils import update_config
 
-from cavefrag import config_checks as checks
+from cavefrag import config_checks
 from cavefrag.comminution import psd
 from cavefrag.comminution.breakage import OreBreakage
 from cavefrag.comminution.circuit import build_flowsheet
@@ -142,14 +142,14 @@ def _validate_in_place(cfg: dict[str, Any]) -> None:
     error = jsonschema.exceptions.best_match(validator_cls(schema).iter_errors(cfg))
     if error is not None:
         raise ConfigError(_describe(error))
-    bad = checks.first_non_finite(cfg)
+    bad = config_checks.first_non_finite(cfg)
     if bad is not None:
-        raise ConfigError(checks.non_finite_message(*bad))
+        raise ConfigError(config_checks.non_finite_message(*bad))
     # fill defaults exactly as the Snakemake workflow does
     from snakemake.utils import validate
 
     validate(cfg, str(SCHEMA_PATH), set_default=True)
-    checks.derive_void_ratio(cfg)
+    config_checks.derive_void_ratio(cfg)
     check_semantics(cfg)
 
 
@@ -157,8 +157,8 @@ def _describe(error: jsonschema.exceptions.ValidationError) -> str:
     key = _dotted(error.absolute_path) or "<top level>"
     value = error.instance
     if error.validator in _BOUNDS and isinstance(value, float) and not math.isfinite(value):
-        return checks.non_finite_message(key, value)  # not "inf is greater than the maximum of 100"
-    return f"{checks.key_value(key, value)}: {error.message}"
+        return config_checks.non_finite_message(key, value)  # not "inf is greater than the maximum of 100"
+    return f"{config_checks.key_value(key, value)}: {error.message}"
 
 
 def _dotted(path: Any) -> str:
@@ -174,8 +174,8 @@ def check_semantics(cfg: Mapping[str, Any]) -> None:
     Each section's owner builds its own objects (``from_config``); a failure is reported under the
     key that holds the offending value. The size-class count is checked before any grid exists.
     """
-    _built("mine.name", checks.check_mine_name, cfg["mine"])
-    _built("size_classes", checks.check_size_class_count, cfg["size_classes"])
+    _built("mine.name", config_checks.check_mine_name, cfg["mine"])
+    _built("size_classes", config_checks.check_size_class_count, cfg["size_classes"])
     primary = cfg["primary_psd"]
     if primary["model"] == "swebrec" and primary["x50_m"] >= primary["xmax_m"]:
         raise ConfigError(
@@ -183,14 +183,14 @@ def check_semantics(cfg: Mapping[str, Any]) -> None:
             f"primary_psd.xmax_m = {primary['xmax_m']!r}"
         )
     grid = _built("size_classes", psd.grid_from_config, cfg["size_classes"])
-    _built("primary_psd", checks.check_primary_below_top, primary, float(grid.upper_m[0]))
+    _built("primary_psd", config_checks.check_primary_below_top, primary, float(grid.upper_m[0]))
     _built("primary_psd", psd.primary_from_config, primary, grid)
     _built("ore.hardin", HardinParameters.from_config, cfg["ore"]["hardin"])
     ore = _built("ore.t_family", OreBreakage.from_config, cfg["ore"])
-    _built("cave.nominal.void_ratio", checks.check_void_ratio, cfg)
-    _built("circuit.devices", checks.check_device_names, cfg["circuit"]["devices"])
+    _built("cave.nominal.void_ratio", config_checks.check_void_ratio, cfg)
+    _built("circuit.devices", config_checks.check_device_names, cfg["circuit"]["devices"])
     _built("circuit.devices", build_flowsheet, cfg["circuit"]["devices"], ore)
-    _built("attrition", checks.check_input_files, cfg)
+    _built("attrition", config_checks.check_input_files, cfg)
 
 
 def _built(key: str, build: Callable[..., T], *args: Any) -> T:
