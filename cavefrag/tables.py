@@ -27,7 +27,7 @@ def write_psd_csv(path: str | Path, grid: psd.SizeGrid, retained: np.ndarray) ->
         {"size_m": grid.upper_m, "retained": checked, "passing": psd.passing(checked)},
         columns=PSD_COLUMNS,
     )
-    _atomic_write(path, frame.to_csv(index=False, float_format="%.17g"))
+    atomic_write_text(path, frame.to_csv(index=False, float_format="%.17g"))
 
 
 def read_psd_csv(path: str | Path) -> tuple[psd.SizeGrid, np.ndarray]:
@@ -42,15 +42,21 @@ def read_psd_csv(path: str | Path) -> tuple[psd.SizeGrid, np.ndarray]:
 
 def write_json(path: str | Path, data: Mapping[str, Any]) -> None:
     """Write ``data`` as indented JSON (atomically)."""
-    _atomic_write(path, json.dumps(data, indent=2, sort_keys=False) + "\n")
+    atomic_write_text(path, json.dumps(data, indent=2, sort_keys=False) + "\n")
 
 
 def write_yaml(path: str | Path, data: Mapping[str, Any]) -> None:
     """Write a mapping as block-style YAML (key order kept), atomically."""
-    _atomic_write(path, yaml.safe_dump(dict(data), sort_keys=False, allow_unicode=True))
+    atomic_write_text(path, yaml.safe_dump(dict(data), sort_keys=False, allow_unicode=True))
 
 
-def _atomic_write(path: str | Path, text: str) -> None:
+def write_dataframe_csv(path: str | Path, frame: pd.DataFrame) -> None:
+    """Write a table as CSV with full float precision (atomically)."""
+    atomic_write_text(path, frame.to_csv(index=False, float_format="%.17g"))
+
+
+def atomic_write_text(path: str | Path, text: str) -> None:
+    """Write ``text`` to ``path`` via a temp file in the same folder and a rename."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")

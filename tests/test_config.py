@@ -118,9 +118,9 @@ BAD_INPUTS = [
     ),
     ("primary_psd.n", _DELETE, r"'primary_psd'.*'n' is a required property"),
     (
-        "cave.nominal.shear_efficiency_xi",
+        "cave.shear_efficiency_xi",
         1.5,
-        r"'cave.nominal.shear_efficiency_xi' = 1.5: 1.5 is greater than the maximum of 1",
+        r"'cave.shear_efficiency_xi' = 1.5: 1.5 is greater than the maximum of 1",
     ),
     ("circuit.devices.4.count", 2.5, r"'circuit.devices\[4\].count'|'circuit.devices\[4\]'"),
     ("ore.hardin.fractal_dimension", 3.0, r"'ore.hardin.fractal_dimension' = 3.0"),

@@ -1,7 +1,7 @@
 """Hybrid prediction (paper §4): each element's product = compression(shear(impact(primary PSD))).
 
-Element loadings are arrays over material elements (SI). Today they come from the config's
-*nominal* placeholder path; the cave-sector DEM will supply one loading per drawn element.
+Element loadings are arrays over material elements (SI): one per drawn element from the cave-sector
+DEM (:mod:`cavefrag.hybrid.windows`), or the config's labelled *nominal* quick-look path.
 """
 
 from __future__ import annotations
@@ -59,13 +59,18 @@ class CaveMaterial:
     fractal_dimension: float = 2.5
 
     @classmethod
-    def from_config(cls, cfg: Mapping[str, Any]) -> CaveMaterial:
-        """From a validated config: ``ore`` (breakage, Hardin), ``mine`` (densities), ``cave.nominal`` (ξ)."""
+    def from_config(cls, cfg: Mapping[str, Any], xi: float | None = None) -> CaveMaterial:
+        """From a validated config: ``ore`` (breakage, Hardin), ``mine`` (densities) and ξ (``xi``, or
+        ``cave.shear_efficiency_xi`` when it is a number)."""
         mine, ore = cfg["mine"], cfg["ore"]
+        if xi is None:
+            xi = cfg["cave"]["shear_efficiency_xi"]
+            if not isinstance(xi, int | float):
+                raise ValueError(f"cave.shear_efficiency_xi = {xi!r}: pass the shear-cell ξ_B as xi=")
         return cls(
             ore=OreBreakage.from_config(ore),
             hardin=HardinParameters.from_config(ore["hardin"]),
-            shear_efficiency_xi=cfg["cave"]["nominal"]["shear_efficiency_xi"],
+            shear_efficiency_xi=float(xi),
             bulk_density_kg_m3=float(bulk_density(mine["rock_density_kg_m3"], mine["bulk_porosity"])),
             fractal_dimension=ore["hardin"]["fractal_dimension"],
         )

@@ -9,7 +9,8 @@ command):
 
 * ``int`` and ``float`` (finite; ``bool`` is refused), written in full precision;
 * :class:`Choice`, a name from a fixed tuple of allowed names;
-* :class:`DeckPath`, a relative file path made of ``[A-Za-z0-9_./-]`` only (no ``..``);
+* :class:`DeckPath`, a relative file path made of ``[A-Za-z0-9_./-]`` only (no ``..``), with at
+  most one ``*`` in its file name (a dump's step wildcard);
 * :class:`Identifiers`, a list of LIGGGHTS names (dump columns, compute keywords) written space
   separated, each a letter followed by ``[A-Za-z0-9_]`` and at most one index ``[N]``;
 * :class:`Records`, the rows of a ``#@for`` loop, each a mapping of field → one of the above.
@@ -33,7 +34,8 @@ _FOR = re.compile(r"^#@for\s+([a-z_][a-z0-9_]*)\s+in\s+([a-z_][a-z0-9_]*)\s*$")
 _END = re.compile(r"^#@end\s*$")
 _SECTION = re.compile(r"^#@section\s+([a-z_]+)\s*$")
 _INCLUDE = re.compile(r"^#@include\s+([a-z_]+)\s*$")
-_SAFE_PATH = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_./-]*")  # fullmatch: "$" would let a final "\n" in
+# fullmatch, not "$" (a final "\n" would pass); one "*" (a dump's step) in the file name only
+_SAFE_PATH = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_./-]*(\*[A-Za-z0-9_.-]*)?")
 _IDENTIFIER = re.compile(r"[A-Za-z][A-Za-z0-9_]*(\[[0-9]+\])?")
 
 
@@ -57,7 +59,10 @@ class DeckPath:
 
     def __post_init__(self) -> None:
         if not isinstance(self.value, str) or not _SAFE_PATH.fullmatch(self.value) or ".." in self.value:
-            raise ValueError(f"deck path {self.value!r} must be relative and use only [A-Za-z0-9_./-]")
+            raise ValueError(
+                f"deck path {self.value!r} must be relative and use only [A-Za-z0-9_./-] "
+                "(and one '*' in the file name)"
+            )
 
 
 @dataclass(frozen=True)

@@ -233,23 +233,109 @@ properties:
 
   cave:
     type: object
-    description: cave geometry and loading
+    description: the cave as a comminution device (paper §4) — its sector DEM, draw and loading
     additionalProperties: false
-    required: [air_gap_m, nominal]
+    required: [air_gap_m]
     properties:
+      loading:
+        type: string
+        enum: [dem, nominal]
+        default: dem
+        description: >
+          where each drawn element's loading comes from: `dem` = the sector DEM's element histories
+          (the hybrid method); `nominal` = one labelled quick-look path from `cave.nominal` for all ore
+      shear_efficiency_xi:
+        oneOf:
+          - {$ref: "#/$defs/fraction"}
+          - {type: string, enum: [from_shear_cell]}
+        default: 0.05
+        description: "ξ, fraction of frictional work available for comminution (-), eq. (6); a number, or `from_shear_cell` = the shear-cell study's ξ_B"
       air_gap_m:
         type: number
         minimum: 0
         maximum: 500
-        description: free-fall height through the air gap above the muck pile (m), eq. (5)
+        description: free-fall height through the air gap above the muck pile (m), eq. (5); constant unless air_gap_table is given
+      air_gap_table:
+        type: [object, "null"]
+        default: null
+        additionalProperties: false
+        required: [months, height_m]
+        description: air gap against draw time, linear between points and constant beyond them (replaces air_gap_m for entering elements)
+        properties:
+          months: {type: array, minItems: 2, maxItems: 200, items: {type: number, minimum: 0, maximum: 600}, description: "draw months, increasing (month)"}
+          height_m: {type: array, minItems: 2, maxItems: 200, items: {type: number, minimum: 0, maximum: 500}, description: "air gap at those months (m)"}
+      oversize_m:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 20
+        default: 1.5
+        description: fragments above this size need secondary breaking at the drawpoint (m); reported as % oversize
+      sector:
+        type: object
+        additionalProperties: false
+        default: {}
+        description: sector geometry of the DEM (m); drawpoints on a regular grid, one drawbell each
+        properties:
+          drawpoints_x: {type: integer, minimum: 1, maximum: 8, default: 2, description: "drawpoints along x (-)"}
+          drawpoints_y: {type: integer, minimum: 1, maximum: 8, default: 2, description: "drawpoints along y (-)"}
+          spacing_x_m: {type: number, minimum: 5, maximum: 60, default: 15.0, description: "drawpoint spacing along x (m)"}
+          spacing_y_m: {type: number, minimum: 5, maximum: 60, default: 18.0, description: "drawpoint spacing along y (m)"}
+          opening_m: {type: number, minimum: 1, maximum: 20, default: 4.5, description: "side of the square drawbell opening (m)"}
+          drawbell_depth_m: {type: number, minimum: 1, maximum: 40, default: 12.0, description: "height of the drawbell from its opening to the apex pillars (m)"}
+          column_height_m: {type: number, minimum: 10, maximum: 600, default: 200.0, description: "caved column above the apex pillars, held at this height by caved rock entering at the top (m)"}
+          boundary: {type: string, enum: [periodic, walls], default: periodic, description: "lateral boundaries: periodic (an infinite regular layout) or frictional walls (an isolated sector)"}
+          element_radius_m: {type: number, minimum: 0.2, maximum: 5, default: 1.5, description: "mean radius of the DEM material elements (m); each element carries the mine's PSD"}
+          radius_spread: {type: number, minimum: 0, maximum: 0.5, default: 0.15, description: "elements have radii R(1 ± spread), half each (-)"}
+      draw:
+        type: object
+        additionalProperties: false
+        default: {}
+        description: the draw schedule; mass drawn is the clock (months = mass drawn / draw rate)
+        properties:
+          rate_factors:
+            type: [array, "null"]
+            default: null
+            items: {type: number, minimum: 0.05, maximum: 20}
+            maxItems: 64
+            description: "per-drawpoint multiples of mine.draw_rate_t_per_day, x fastest (null = all 1: uniform, interactive draw) (-)"
+          event_steps: {type: integer, minimum: 10, maximum: 1000000, default: 400, description: "DEM steps between extraction events: sets the (accelerated) draw speed (-)"}
+          extraction_height_m: {type: [number, "null"], exclusiveMinimum: 0, maximum: 30, default: null, description: "height of the extraction zone above each opening; elements whose centres are in it are drawn at an event (m); null = 1.5 element diameters"}
+          sample_every_events: {type: integer, minimum: 1, maximum: 100000, default: 10, description: "element states are sampled every this many events (-)"}
+      dem:
+        type: object
+        additionalProperties: false
+        default: {}
+        description: contact model of the material elements (linear spring, like PFC); DEM time is accelerated
+        properties:
+          kn_n_per_m: {type: number, exclusiveMinimum: 0, maximum: 1.0e+12, default: 2.0e+8, description: "normal contact stiffness K_n (N/m); the overlap at the column base is about σ_v (2R)² / K_n"}
+          kt_ratio: {type: number, exclusiveMinimum: 0, maximum: 2, default: 0.7, description: "K_t / K_n (-)"}
+          restitution: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.3, description: "coefficient of restitution (-)"}
+          friction: {type: number, minimum: 0, maximum: 2, default: 0.6, description: "element–element and element–wall friction coefficient (-)"}
+          rolling_friction: {type: number, minimum: 0, maximum: 1, default: 0.1, description: "rolling friction coefficient (LIGGGHTS cdt model), a stand-in for angular fragments (-)"}
+          youngs_modulus_pa: {type: number, exclusiveMinimum: 5.0e+6, maximum: 1.0e+12, default: 1.0e+8, description: "Young's modulus for the Rayleigh-time check (Pa)"}
+          poisson_ratio: {type: number, minimum: 0, maximum: 0.5, default: 0.25, description: "Poisson's ratio (-)"}
+          settle_s: {type: number, exclusiveMinimum: 0, maximum: 10000, default: 30.0, description: "DEM time for the fill to settle before the draw (s): a half with caved rock topping up the column and a viscous drag, a quarter with the drag only, a quarter undamped (checked at rest)"}
+          timestep_fraction: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.05, description: "automatic timestep as a fraction of the linear contact time (-): a settled periodic column kept ringing at 0.1 (kinetic energy growing) and came to rest at 0.05"}
+          timestep_s: {type: [number, "null"], exclusiveMinimum: 0, maximum: 1.0, default: null, description: "DEM timestep (s); null = timestep_fraction × the critical time"}
+          seed: {type: integer, minimum: 1, maximum: 100000000, default: 20231, description: "random seed of the fill (-)"}
+          ranks: {type: integer, minimum: 1, maximum: 4096, default: 2, description: "MPI ranks of the cave DEM runs (the rules' threads)"}
+      zones:
+        type: object
+        additionalProperties: false
+        default: {}
+        description: flow zones of an element over a sample interval, by rates per month of draw
+        properties:
+          shear_rate_per_month: {type: number, exclusiveMinimum: 0, maximum: 1000, default: 0.5, description: "shearing (IMZ edge) when the shear strain rate is at least this (1/month)"}
+          speed_m_per_month: {type: number, exclusiveMinimum: 0, maximum: 1.0e+4, default: 2.0, description: "otherwise plug flow when moving at least this fast, else stagnant (m/month)"}
+          strain_neighbours: {type: integer, minimum: 6, maximum: 64, default: 12, description: "neighbours in each element's least-squares deformation gradient (-)"}
       nominal:
         type: object
         additionalProperties: false
+        default: {}
         description: >
-          PLACEHOLDER cave loading until the cave-sector DEM provides element histories: one
-          representative stress–strain path for all drawn ore.
+          the quick-look path of `loading: nominal` (not the hybrid method): one representative
+          stress–strain path for all drawn ore
         properties:
-          shear_efficiency_xi: {$ref: "#/$defs/fraction", default: 0.05, description: "ξ, fraction of frictional work available for comminution (-), eq. (6)"}
           normal_stress_pa: {type: number, minimum: 0, maximum: 1.0e+9, default: 1.0e+6, description: "σ in the shearing IMZ edge (Pa)"}
           shear_strain: {type: number, minimum: 0, maximum: 1000, default: 2.0, description: "Γ, total shear strain along the path (-)"}
           octahedral_stress_pa: {type: number, minimum: 0, maximum: 1.0e+10, default: 5.0e+6, description: "σ_oct in stagnant zones for Hardin compression (Pa)"}

@@ -1,0 +1,93 @@
+"""The draw log: every drawn element once, with its drawpoint, mass and draw month (mass is the clock).
+
+The draw deck writes, at every extraction event and for every drawpoint that draws, the elements in
+its extraction zone (``drawn/dp<k>_<step>.txt``, LIGGGHTS text dumps) just before deleting them. A
+batch's month is the drawpoint's own clock *before* the batch: cumulative mass drawn at that
+drawpoint / its draw rate, so every element drawn before the final month is in a reporting window.
+The sector clock (total mass drawn / total rate) gives the month of each sampled frame.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from numpy.typing import NDArray
+
+from cavefrag.cave.setup import DRAWN_COLUMNS
+from cavefrag.liggghts.dumps import read_dump_file
+from cavefrag.tables import write_dataframe_csv
+
+_DRAWN_FILE = re.compile(r"^dp(\d+)_(\d+)\.txt$")
+DRAW_LOG_COLUMNS = ("id", "drawpoint", "step", "mass_kg", "radius_m", "x_m", "y_m", "z_m", "month")
+"""Columns of ``draw_log.csv`` (units in the names; month = draw month of the element's batch)."""
+
+
+@dataclass(frozen=True)
+class DrawLog:
+    """One row per drawn element, in draw order (step, then drawpoint, then id)."""
+
+    table: pd.DataFrame
+    rates_kg_per_month: tuple[float, ...]
+
+    @property
+    def total_kg(self) -> float:
+        return float(self.table["mass_kg"].sum())
+
+    def sector_month_before(self, steps: NDArray[np.int64]) -> NDArray[np.float64]:
+        """Sector clock at each step, before that step's extraction: mass drawn earlier / total rate."""
+        order = np.sort(self.table["step"].to_numpy())
+        cumulative = np.concatenate([[0.0], np.cumsum(self.table.sort_values("step")["mass_kg"].to_numpy())])
+        index = np.searchsorted(order, np.asarray(steps), side="left")
+        return cumulative[index] / sum(self.rates_kg_per_month)
+
+
+def read_draw_log(drawn_dir: str | Path, rates_kg_per_month: Sequence[float]) -> DrawLog:
+    """Read every ``dp<k>_<step>.txt`` of ``drawn_dir`` into a :class:`DrawLog`.
+
+    Raises ValueError when an element is drawn twice, a drawpoint index is out of range or a file
+    does not have the expected columns.
+    """
+    drawn_dir = Path(drawn_dir)
+    rows = []
+    for path in sorted(drawn_dir.glob("dp*_*.txt")):
+        match = _DRAWN_FILE.match(path.name)
+        if match is None:
+            continue
+        drawpoint, step = int(match.group(1)), int(match.group(2))
+        if drawpoint >= len(rates_kg_per_month):
+            raise ValueError(f"{path}: drawpoint {drawpoint} but the sector has {len(rates_kg_per_month)}")
+        for frame in read_dump_file(path, DRAWN_COLUMNS):
+            data = frame.columns_of(*DRAWN_COLUMNS)
+            batch = pd.DataFrame(data, columns=["id", "radius_m", "mass_kg", "x_m", "y_m", "z_m"])
+            batch["drawpoint"], batch["step"] = drawpoint, step
+            rows.append(batch)
+    columns = [c for c in DRAW_LOG_COLUMNS if c != "month"]
+    table = pd.concat(rows, ignore_index=True) if rows else pd.DataFrame(columns=columns)
+    table = table.astype({"id": np.int64, "drawpoint": np.int64, "step": np.int64})
+    table = table.sort_values(["step", "drawpoint", "id"], kind="stable").reset_index(drop=True)
+    duplicated = table["id"][table["id"].duplicated()]
+    if len(duplicated):
+        raise ValueError(f"{drawn_dir}: elements drawn more than once: {duplicated.unique()[:10].tolist()}")
+    table["month"] = _batch_months(table, np.asarray(rates_kg_per_month, dtype=float))
+    return DrawLog(table[list(DRAW_LOG_COLUMNS)], tuple(float(r) for r in rates_kg_per_month))
+
+
+def _batch_months(table: pd.DataFrame, rates: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Each row's drawpoint clock before its batch (cumulative mass of earlier batches / rate)."""
+    months = np.zeros(len(table))
+    for drawpoint, rows in table.groupby("drawpoint").groups.items():
+        sub = table.loc[rows]
+        batch_mass = sub.groupby("step")["mass_kg"].sum()
+        before = batch_mass.cumsum() - batch_mass
+        months[np.asarray(rows)] = before.loc[sub["step"]].to_numpy() / rates[int(drawpoint)]
+    return months
+
+
+def write_draw_log(path: str | Path, log: DrawLog) -> None:
+    """``draw_log.csv`` (atomic)."""
+    write_dataframe_csv(path, log.table)

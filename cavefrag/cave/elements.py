@@ -1,0 +1,136 @@
+"""From a finished draw to element histories and the loading of every drawn element (DESIGN §7, §9).
+
+Frames are read one at a time (``frames/frame_<step>.bin``) into the streaming
+:class:`~cavefrag.cave.histories.HistoryAccumulator`; each frame's month is the sector clock before
+that step's extraction (:meth:`DrawLog.sector_month_before`). The loading of a drawn element is its
+own path: the air-gap fall at the month it entered the sector (eq. 5), ∫σ dΓ and Γ for the shear
+energy (eq. 6), its maximum octahedral (mean) stress for Hardin, and the void ratio of the bulk.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+from numpy.typing import NDArray
+
+from cavefrag.cave.draw_log import DrawLog, read_draw_log
+from cavefrag.cave.histories import HistoryAccumulator, Sample, iter_samples
+from cavefrag.cave.setup import FRAME_COLUMNS, CaveSetup, air_gap_at
+from cavefrag.cave.zones import SHEARING, ZoneThresholds
+from cavefrag.liggghts.dumps import dump_files, read_dump_file
+
+STRESS_COLUMNS = tuple(f"c_sa[{k}]" for k in range(1, 7))
+
+
+def frame_sample(path: Path, log: DrawLog) -> tuple[int, Sample]:
+    """The one frame of ``path`` as a :class:`Sample` (and its step)."""
+    frames = read_dump_file(path, FRAME_COLUMNS)
+    if len(frames) != 1:
+        raise ValueError(f"{path}: expected one frame, found {len(frames)}")
+    frame = frames[0]
+    month = float(log.sector_month_before(np.array([frame.step]))[0])
+    return frame.step, Sample(
+        month=month,
+        ids=frame.column("id").astype(np.int64),
+        positions_m=frame.columns_of("x", "y", "z"),
+        radius_m=frame.column("radius"),
+        mass_kg=frame.column("mass"),
+        stress_volume_pa_m3=frame.columns_of(*STRESS_COLUMNS),
+    )
+
+
+def build_histories(
+    setup: CaveSetup,
+    workdir: str | Path,
+    histories_path: str | Path,
+    thresholds: ZoneThresholds,
+    n_neighbours: int,
+    config_hash: str,
+) -> tuple[DrawLog, dict[str, NDArray], list[int]]:
+    """Stream every frame of a draw in ``workdir`` into ``histories_path``; returns the draw log, the
+    element table and the frame steps."""
+    workdir = Path(workdir)
+    log = read_draw_log(workdir / "drawn", setup.rates_kg_per_month)
+    paths = dump_files(workdir / "frames" / "frame_*.bin")
+    if len(paths) < 2:
+        raise ValueError(f"{workdir}/frames: {len(paths)} frames; the draw needs at least two samples")
+    box = None
+    steps = []
+    periodic = (setup.boundary == "periodic",) * 2 + (False,)
+    attrs = {"timestep_s": setup.timestep_s, "element_radius_m": setup.element_radius_m}
+    accumulator = None
+    try:
+        for path in paths:
+            step, sample = frame_sample(path, log)
+            if accumulator is None:
+                box = read_dump_file(path, FRAME_COLUMNS)[0].box_m
+                accumulator = HistoryAccumulator(
+                    histories_path, box[:, 0], box[:, 1], periodic, setup.solid_fraction, thresholds,
+                    n_neighbours, attrs=attrs, config_hash=config_hash,
+                )
+            accumulator.add(sample)
+            steps.append(step)
+        assert accumulator is not None
+        table = accumulator.close()
+    except BaseException:
+        if accumulator is not None:
+            accumulator.abort()
+        raise
+    return log, table, steps
+
+
+def drawn_loading(
+    log: DrawLog, table: Mapping[str, NDArray], air_gap_m: float, air_gap_table: Mapping[str, Any] | None
+) -> pd.DataFrame:
+    """One row per drawn element: draw log + its path (entry month, fall height, Γ, ∫σdΓ, max σ_oct).
+
+    Raises ValueError when a drawn element was never sampled (its path is unknown).
+    """
+    ids = np.asarray(table["id"])
+    index = pd.Index(ids)
+    rows = index.get_indexer(log.table["id"].to_numpy())
+    if np.any(rows < 0):
+        missing = log.table["id"].to_numpy()[rows < 0][:10].tolist()
+        raise ValueError(f"drawn elements never sampled (sample more often): {missing}")
+    out = log.table.copy()
+    out["entry_month"] = np.asarray(table["entry_month"])[rows]
+    out["fall_height_m"] = air_gap_at(out["entry_month"].to_numpy(), air_gap_m, air_gap_table)
+    out["gamma"] = np.asarray(table["gamma"])[rows]
+    out["stress_gamma_pa"] = np.asarray(table["stress_gamma_pa"])[rows]
+    out["max_mean_stress_pa"] = np.maximum(np.asarray(table["max_mean_stress_pa"])[rows], 0.0)
+    for name in ("months_plug", "months_shearing", "months_stagnant"):
+        out[name] = np.asarray(table[name])[rows]
+    return out
+
+
+def inertial_numbers(
+    histories_path: str | Path, steps: list[int], setup: CaveSetup, thresholds: ZoneThresholds
+) -> dict[str, float]:
+    """Inertial number I = γ̇ d / sqrt(p / ρ_s) of the shearing elements over the sample intervals.
+
+    γ̇ = ΔΓ / Δt_DEM (the DEM's accelerated time), d the mean element diameter, p the mean stress;
+    quasi-static flow needs I ≲ 10⁻². Returns the median, 90th percentile and maximum.
+    """
+    values = []
+    diameter = 2.0 * setup.element_radius_m
+    for k, (_, sample) in enumerate(iter_samples(histories_path)):
+        if k == 0:
+            continue  # the first sample has no interval before it
+        dt = (steps[k] - steps[k - 1]) * setup.timestep_s
+        shearing = sample["zone"] == SHEARING
+        rate = sample["shear_strain_increment"][shearing] / dt
+        p = np.maximum(sample["mean_stress_pa"][shearing], 1.0)
+        values.append(rate * diameter / np.sqrt(p / setup.density_kg_m3))
+    found = np.concatenate(values) if values else np.zeros(0)
+    if found.size == 0:
+        return {"median": float("nan"), "p90": float("nan"), "max": float("nan"), "n": 0}
+    return {
+        "median": float(np.median(found)),
+        "p90": float(np.percentile(found, 90)),
+        "max": float(found.max()),
+        "n": int(found.size),
+    }

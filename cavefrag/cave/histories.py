@@ -1,0 +1,289 @@
+"""Per-element stress–strain histories of the cave DEM, accumulated one sample (frame) at a time.
+
+Over each interval between consecutive samples, for every element present in both (matched by ID):
+
+* F from the previous to the current positions, only common elements as neighbours
+  (:func:`cavefrag.cave.kinematics.deformation_gradients`); where F is invalid it is I (no strain);
+* dΓ = equivalent shear strain √(2 E_dev:E_dev) of F; gamma = Σ dΓ;
+* stress_gamma_pa = Σ p̄ dΓ ≈ ∫ p dΓ, p̄ the mean over the interval's two samples of the *mean* stress
+  p = tr σ/3 (Cauchy, compression positive, :mod:`cavefrag.cave.stress`): the σ of the shear energy
+  E = ξσΓ (paper eq. 6) is taken to be the mean stress;
+* zone from dΓ/Δmonth and |u|/Δmonth (:mod:`cavefrag.cave.zones`); Δmonth = 0 adds no time (zone −1).
+
+A new element gets entry_month = the month of the first sample it is in (it entered between samples); an
+element missing from a sample (drawn) stops accumulating; last_month is the last sample it was in.
+
+The HDF5 file is written as samples arrive, on ``.{name}.tmp`` next to ``path``, renamed on ``close``. Any
+exception in ``add`` or ``close`` (a ValueError for bad input too) aborts the accumulator and removes the
+temp file, as does one in the body of ``with HistoryAccumulator(...)``. Only one sample is kept in memory.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Iterator, Mapping, Sequence
+from contextlib import contextmanager
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import h5py
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from cavefrag import checks
+from cavefrag.cave import kinematics, stress
+from cavefrag.cave.zones import ZONES, ZoneThresholds, classify_zones
+from cavefrag.liggghts.history import FORMAT_VERSION
+
+STRAIN_MEASURE = (
+    "gamma: sum over sample intervals of sqrt(2 E_dev:E_dev), E = (F^T F - I)/2 the Green-Lagrange strain "
+    "of F, the least-squares deformation gradient of the element's nearest neighbours (I if ill-conditioned)"
+)
+STRESS_MEASURE = (
+    "stress_gamma_pa: sum over intervals of the mean stress tr(sigma)/3, averaged over the interval's two "
+    "samples, times the strain increment; sigma = -s phi / (4/3 pi R^3), compression positive, s stress/atom"
+)
+
+_F, _I, _NAN = np.float64, np.int64, np.nan
+#: name: (unit, dtype, trailing shape, initial value) of the per-element table.
+ELEMENT_FIELDS: dict[str, tuple[str, type, tuple[int, ...], float]] = {
+    "id": ("1", _I, (), 0), "entry_month": ("month", _F, (), _NAN), "last_month": ("month", _F, (), _NAN),
+    "n_samples": ("1", _I, (), 0), "n_intervals": ("1", _I, (), 0), "n_invalid_intervals": ("1", _I, (), 0),
+    "first_position_m": ("m", _F, (3,), _NAN), "last_position_m": ("m", _F, (3,), _NAN),
+    "displacement_m": ("m", _F, (3,), 0.0), "path_length_m": ("m", _F, (), 0.0),
+    "mass_kg": ("kg", _F, (), _NAN), "radius_m": ("m", _F, (), _NAN),
+    "gamma": ("1", _F, (), 0.0), "stress_gamma_pa": ("Pa", _F, (), 0.0),
+    "max_mean_stress_pa": ("Pa", _F, (), -np.inf), "max_octahedral_shear_stress_pa": ("Pa", _F, (), -np.inf),
+    **{f"months_{zone}": ("month", _F, (), 0.0) for zone in ZONES},
+}  # fmt: skip
+SAMPLE_UNITS = {"id": "1", "x_m": "m", "y_m": "m", "z_m": "m", "mean_stress_pa": "Pa",
+                "octahedral_shear_stress_pa": "Pa", "shear_strain_increment": "1",
+                "volumetric_strain_increment": "1", "valid": "1", "matched": "1", "zone": "1"}  # fmt: skip
+
+
+@dataclass(frozen=True)
+class Sample:
+    """One DEM frame, already read: draw month (mass drawn / draw rate), unique element IDs ``(n,)``,
+    positions ``(n, 3)`` (m), radii and masses ``(n,)`` and raw LIGGGHTS stress/atom ``(n, 6)`` (Pa·m³)."""
+
+    month: float
+    ids: NDArray[np.int64]
+    positions_m: NDArray[np.float64]
+    radius_m: NDArray[np.float64]
+    mass_kg: NDArray[np.float64]
+    stress_volume_pa_m3: NDArray[np.float64]
+
+
+def _checked(sample: Sample, label: str) -> dict[str, NDArray]:
+    ids = np.asarray(sample.ids)
+    if ids.ndim != 1 or ids.dtype.kind not in "iu":
+        raise ValueError(f"{label}: ids must be a 1-D integer array, got {ids.dtype} of shape {ids.shape}")
+    unique, counts = np.unique(ids, return_counts=True)
+    if np.any(counts > 1):
+        raise ValueError(f"{label}: duplicate ids {unique[counts > 1][:10].tolist()}")
+    n = ids.shape[0]
+    out: dict[str, NDArray] = {"ids": ids.astype(np.int64)}
+    shapes = {"positions_m": (n, 3), "radius_m": (n,), "mass_kg": (n,), "stress_volume_pa_m3": (n, 6)}
+    for name, shape in shapes.items():
+        values = np.asarray(getattr(sample, name), dtype=float)
+        if values.shape != shape:
+            raise ValueError(f"{label}: {name} must have shape {shape}, got {values.shape}")
+        if not np.all(np.isfinite(values)):
+            raise ValueError(f"{label}: {name} has non-finite values")
+        out[name] = values
+        if name in ("radius_m", "mass_kg") and np.any(values <= 0.0):
+            raise ValueError(f"{label}: {name} must be > 0, got min {float(values.min())!r}")
+    return out
+
+
+class HistoryAccumulator:
+    """Streams :class:`Sample` s into per-element histories and an HDF5 file (module docstring)."""
+
+    def __init__(
+        self,
+        path: str | Path,
+        box_lo_m: ArrayLike,
+        box_hi_m: ArrayLike,
+        periodic: Sequence[bool],
+        solid_fraction: float,
+        thresholds: ZoneThresholds,
+        n_neighbours: int = 12,
+        *,
+        attrs: Mapping[str, Any] | None = None,
+        config_hash: str,
+    ) -> None:
+        self._lo, self._hi = kinematics.check_box(box_lo_m, box_hi_m)
+        self._periodic = tuple(bool(p) for p in kinematics.check_periodic(periodic))
+        checks.in_range("solid_fraction", solid_fraction, 0.0, 1.0, low_open=True)
+        if not isinstance(n_neighbours, int | np.integer) or n_neighbours < 3:
+            raise ValueError(f"n_neighbours must be an integer ≥ 3, got {n_neighbours!r}")
+        self.path = Path(path)
+        self.tmp_path = self.path.with_name(f".{self.path.name}.tmp")
+        self._phi, self._k, self._thresholds = float(solid_fraction), int(n_neighbours), thresholds
+        self._table = {k: np.zeros((0, *t), dtype=d) for k, (_, d, t, _) in ELEMENT_FIELDS.items()}
+        self._row: dict[int, int] = {}  # element id → table row
+        self._n_samples = 0
+        self._prev: dict[str, Any] | None = None
+        own = {"config_hash": config_hash, "format_version": FORMAT_VERSION, "solid_fraction": self._phi,
+               "n_neighbours": self._k, "strain_measure": STRAIN_MEASURE, "stress_measure": STRESS_MEASURE,
+               "zones": ",".join(ZONES), "box_lo_m": self._lo, "box_hi_m": self._hi, "n_samples": 0,
+               "n_elements": 0, "periodic": np.array(self._periodic), **thresholds.as_attrs()}  # fmt: skip
+        clash = sorted(set(own).intersection(attrs or {}))
+        if clash:
+            raise ValueError(f"attrs may not set the reserved file attributes {clash}")
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self._h5: h5py.File | None = h5py.File(self.tmp_path, "w")
+        with self._aborting() as h5:
+            for key, value in {**own, **(attrs or {})}.items():
+                h5.attrs[key] = value
+
+    def __enter__(self) -> HistoryAccumulator:
+        return self
+
+    def __exit__(self, exc_type: object, exc: object, tb: object) -> None:
+        if exc_type is not None:
+            self.abort()
+        elif self._h5 is not None:
+            self.close()
+
+    def abort(self) -> None:
+        """Close and remove the temp file; the accumulator cannot be used afterwards."""
+        if self._h5 is not None:
+            self._h5.close()
+            self._h5 = None
+        self.tmp_path.unlink(missing_ok=True)
+
+    @contextmanager
+    def _aborting(self) -> Iterator[h5py.File]:
+        """The open file; any exception inside the block aborts the accumulator."""
+        if self._h5 is None:
+            raise ValueError(f"history {self.path} is already closed or aborted")
+        try:
+            yield self._h5
+        except BaseException:
+            self.abort()
+            raise
+
+    def add(self, sample: Sample) -> None:
+        """Validate ``sample``, accumulate the interval since the previous one and write its group."""
+        with self._aborting() as h5:
+            self._add(h5, sample)
+
+    def _rows(self, ids: NDArray[np.int64], month: float, positions: NDArray) -> NDArray[np.intp]:
+        """Table rows of ``ids``; rows for new IDs are appended with entry_month and first position."""
+        rows = np.array([self._row.get(i, -1) for i in ids.tolist()], dtype=np.intp)
+        new = np.flatnonzero(rows < 0)
+        if new.size:
+            rows[new] = len(self._row) + np.arange(new.size)
+            self._row.update(zip(ids[new].tolist(), rows[new].tolist(), strict=True))
+            for key, (_, dtype, trail, init) in ELEMENT_FIELDS.items():
+                grown = np.full((new.size, *trail), init, dtype=dtype)
+                self._table[key] = np.concatenate([self._table[key], grown])
+            self._table["id"][rows[new]] = ids[new]
+            self._table["entry_month"][rows[new]] = month
+            self._table["first_position_m"][rows[new]] = positions[new]
+        return rows
+
+    def _add(self, h5: h5py.File, sample: Sample) -> None:
+        label, month = f"sample {self._n_samples}", float(sample.month)
+        if not np.isfinite(month):
+            raise ValueError(f"{label}: month must be finite, got {sample.month!r}")
+        if self._prev is not None and month < self._prev["month"]:
+            raise ValueError(f"{label}: month {month!r} is before the previous month {self._prev['month']!r}")
+        data = _checked(sample, f"{label} (month {month:g})")
+        ids, x = data["ids"], data["positions_m"]
+        sigma = stress.element_stress_pa(data["stress_volume_pa_m3"], data["radius_m"], self._phi)
+        p, tau = stress.mean_stress_pa(sigma), stress.octahedral_shear_stress_pa(sigma)
+        rows, t = self._rows(ids, month, x), self._table
+        columns = {"id": ids, "x_m": x[:, 0], "y_m": x[:, 1], "z_m": x[:, 2], "mean_stress_pa": p,
+                   "octahedral_shear_stress_pa": tau, **self._interval(month, ids, x, p, rows)}  # fmt: skip
+        t["last_month"][rows], t["last_position_m"][rows] = month, x
+        t["mass_kg"][rows], t["radius_m"][rows] = data["mass_kg"], data["radius_m"]
+        t["n_samples"][rows] += 1
+        t["max_mean_stress_pa"][rows] = np.maximum(t["max_mean_stress_pa"][rows], p)
+        t["max_octahedral_shear_stress_pa"][rows] = np.maximum(t["max_octahedral_shear_stress_pa"][rows], tau)
+        group = h5.create_group(f"samples/{self._n_samples:06d}")
+        group.attrs["month"] = month
+        for name, values in columns.items():
+            _dataset(group, name, values, SAMPLE_UNITS[name])
+        self._prev = {"month": month, "ids": ids, "x": x, "p": p}
+        self._n_samples += 1
+
+    def _interval(self, month: float, ids: NDArray, x: NDArray, p: NDArray, rows: NDArray) -> dict:
+        """Accumulate the interval since the previous sample; return the sample's strain columns."""
+        n = ids.size
+        out = {"shear_strain_increment": np.zeros(n), "volumetric_strain_increment": np.zeros(n),
+               "valid": np.zeros(n, dtype=bool), "matched": np.zeros(n, dtype=bool),
+               "zone": np.full(n, -1, dtype=np.int8)}  # fmt: skip
+        if self._prev is None:
+            return out
+        _, ip, ic = np.intersect1d(self._prev["ids"], ids, assume_unique=True, return_indices=True)
+        x0, x1 = self._prev["x"][ip], x[ic]
+        if ic.size > self._k:
+            f, ok = kinematics.deformation_gradients(x0, x1, self._lo, self._hi, self._periodic, self._k)
+        else:  # too few common elements for a neighbourhood: no strain, counted as invalid
+            f, ok = np.broadcast_to(np.eye(3), (ic.size, 3, 3)), np.zeros(ic.size, dtype=bool)
+        dg = kinematics.shear_strain_increment(f)
+        u = kinematics.minimum_image(x1 - x0, self._hi - self._lo, self._periodic)
+        dist = np.linalg.norm(u, axis=1)
+        out["shear_strain_increment"][ic] = dg
+        out["volumetric_strain_increment"][ic] = kinematics.volumetric_strain_increment(f)
+        out["valid"][ic], out["matched"][ic] = ok, True
+        t, r = self._table, rows[ic]
+        t["gamma"][r] += dg
+        t["stress_gamma_pa"][r] += 0.5 * (self._prev["p"][ip] + p[ic]) * dg
+        t["n_intervals"][r] += 1
+        t["n_invalid_intervals"][r] += ~ok
+        t["displacement_m"][r] += u
+        t["path_length_m"][r] += dist
+        dm = month - self._prev["month"]
+        if dm > 0.0:
+            out["zone"][ic] = codes = classify_zones(dg / dm, dist / dm, self._thresholds)
+            for code, zone in enumerate(ZONES):
+                t[f"months_{zone}"][r[codes == code]] += dm
+        return out
+
+    def close(self) -> dict[str, np.ndarray]:
+        """Write ``elements/<name>`` (rows sorted by id), rename the file into place; return the table."""
+        with self._aborting() as h5:
+            if self._n_samples == 0:
+                raise ValueError(f"history {self.path}: no samples were added")
+            order = np.argsort(self._table["id"])
+            table = {key: values[order] for key, values in self._table.items()}
+            for key, values in table.items():
+                _dataset(h5, f"elements/{key}", values, ELEMENT_FIELDS[key][0])
+            h5.attrs["n_samples"], h5.attrs["n_elements"] = self._n_samples, table["id"].size
+            h5.close()
+            os.replace(self.tmp_path, self.path)
+            self._h5 = None
+        return table
+
+
+def _dataset(group: h5py.Group, name: str, values: np.ndarray, unit: str) -> None:
+    dset = group.create_dataset(name, data=values, compression="gzip" if values.size > 4096 else None)
+    dset.attrs["units"] = unit
+
+
+def _check_hash(h5: h5py.File, path: str | Path, expected_hash: str | None) -> None:
+    found = h5.attrs.get("config_hash")
+    found = found.decode() if isinstance(found, bytes) else found
+    if expected_hash is not None and found != expected_hash:
+        raise ValueError(f"{path} was made with config hash {found!r}, expected {expected_hash!r}")
+
+
+def read_element_table(path: str | Path, expected_hash: str | None = None) -> dict[str, np.ndarray]:
+    """The per-element table ``elements/<name>`` of a history file (config hash checked if given)."""
+    with h5py.File(path, "r") as h5:
+        _check_hash(h5, path, expected_hash)
+        return {name: dset[()] for name, dset in h5["elements"].items()}
+
+
+def iter_samples(path: str | Path, expected_hash: str | None = None) -> Iterator[tuple[float, dict]]:
+    """Yield ``(month, {dataset: array})`` per sample group in order, reading one group at a time."""
+    with h5py.File(path, "r") as h5:
+        _check_hash(h5, path, expected_hash)
+        samples = h5["samples"]
+        for name in sorted(samples):
+            group = samples[name]
+            yield float(group.attrs["month"]), {key: dset[()] for key, dset in group.items()}

@@ -1,0 +1,138 @@
+"""Cave-sector runs in LIGGGHTS (DESIGN §7): settle the column, then draw it by the schedule.
+
+``run_settle`` builds the meshes, fills the sector, settles it and checks that it is at rest: over
+the last quarter of the settle the kinetic energy must be below ``KE_TOLERANCE`` of the column's
+potential energy scale m g H and the base force must not drift by more than ``BASE_DRIFT``; the
+base force plus the side walls' share must carry the weight within ``FORCE_BALANCE``. The draw
+resumes from the restart, so a schedule change does not repeat the fill.
+"""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import numpy as np
+
+from cavefrag.cave import geometry as geo
+from cavefrag.cave.setup import DRAW_FILES, MESH_FILES, SETTLE_FILES, TEMPLATE, CaveSetup, deck_values
+from cavefrag.constants import STANDARD_GRAVITY_M_S2
+from cavefrag.liggghts.ave_time import read_ave_time
+from cavefrag.liggghts.decks import render_template, write_deck
+from cavefrag.liggghts.meshes import write_stl
+from cavefrag.liggghts.runner import run_liggghts
+
+KE_TOLERANCE = 1.0e-6
+"""At rest: kinetic energy below this fraction of m g H (the column's weight times its height)."""
+BASE_DRIFT = 0.02
+"""At rest: the base force changes by less than this fraction over the last quarter of the settle."""
+FORCE_BALANCE = 0.05
+"""At rest: base + wall vertical forces equal the weight within this fraction."""
+
+
+class SettleError(ValueError):
+    """The settled column is not at rest (kinetic energy or base force still changing)."""
+
+
+def write_meshes(setup: CaveSetup, workdir: Path) -> dict[str, float]:
+    """Floor (drawbells), gates and side walls as STL under ``workdir/meshes``; returns areas (m²)."""
+    floor = geo.drawbell_floor(setup.geometry, setup.radius_large_m)
+    gates = geo.gates(setup.geometry)
+    walls = geo.side_walls(setup.geometry, setup.geometry.top_m + 8.0 * setup.radius_large_m)
+    for name, mesh in (("floor_mesh", floor), ("gate_mesh", gates), ("wall_mesh", walls)):
+        write_stl(workdir / SETTLE_FILES[name], *mesh)
+    return {
+        "floor_projected_m2": geo.horizontal_projected_area_m2(floor),
+        "gates_m2": geo.horizontal_projected_area_m2(gates),
+    }
+
+
+def settle_state(rows: np.ndarray, setup: CaveSetup) -> dict[str, float]:
+    """Rest checks from the settle log rows (step, KE, weight, base F_z, wall F_z)."""
+    window = rows[rows[:, 0] >= rows[-1, 0] - 0.25 * (rows[-1, 0] - rows[0, 0])]
+    step, ke, weight, base, wall = rows[-1]
+    height = setup.geometry.top_m
+    base_window = -window[:, 3]
+    return {
+        "kinetic_energy_j": float(ke),
+        "kinetic_energy_ratio": float(ke / (weight * height)),
+        "weight_n": float(weight),
+        "base_force_n": float(-base),
+        "wall_force_n": float(-wall),
+        "base_drift": float(np.ptp(base_window) / max(abs(base_window.mean()), 1e-300)),
+        "force_balance_error": float(abs(-base - wall - weight) / weight),
+        "step": int(step),
+    }
+
+
+def check_settled(state: dict[str, float]) -> None:
+    problems = []
+    if not state["kinetic_energy_ratio"] <= KE_TOLERANCE:
+        ratio = state["kinetic_energy_ratio"]
+        problems.append(f"kinetic energy {ratio:.3g} × m g H (limit {KE_TOLERANCE:g})")
+    if not state["base_drift"] <= BASE_DRIFT:
+        problems.append(f"base force drifts by {state['base_drift']:.3g} (limit {BASE_DRIFT:g})")
+    if not state["force_balance_error"] <= FORCE_BALANCE:
+        problems.append(
+            f"base + walls carry {state['base_force_n'] + state['wall_force_n']:.4g} N of the weight "
+            f"{state['weight_n']:.4g} N (limit ± {FORCE_BALANCE:.0%})"
+        )
+    if problems:
+        raise SettleError(
+            "the settled column is not at rest: " + "; ".join(problems)
+            + " — increase cave.dem.settle_s"
+        )
+
+
+def run_settle(setup: CaveSetup, workdir: str | Path, log_path: str | Path, ranks: int = 1) -> dict:
+    """Fill and settle the sector; writes ``settled.restart``; returns the rest state and run numbers."""
+    workdir = Path(workdir)
+    areas = write_meshes(setup, workdir)
+    text = render_template(TEMPLATE, "settle", deck_values(setup, SETTLE_FILES))
+    deck = write_deck(workdir / "settle.in", text)
+    result = run_liggghts(deck, workdir, log_path, ranks=ranks)
+    state = settle_state(read_ave_time(workdir / SETTLE_FILES["settle_file"]), setup)
+    g = setup.geometry
+    state.update(
+        elements=int(result.marks["settled_atoms"]),
+        expected_elements=setup.expected_elements(),
+        overburden_pa=state["weight_n"] / g.footprint_m2,
+        base_stress_pa=state["base_force_n"] / g.footprint_m2,
+        wall_share=state["wall_force_n"] / state["weight_n"],
+        gravity_m_s2=STANDARD_GRAVITY_M_S2,
+        wall_time_s=result.wall_time_s,
+        atom_steps_per_s=result.atom_steps_per_s,
+        timestep_s=setup.timestep_s,
+        timestep_fraction_of_critical={k: setup.timestep_s / v for k, v in setup.time_limits_s().items()},
+        **areas,
+    )
+    check_settled(state)
+    return state
+
+
+def run_draw(
+    setup: CaveSetup, settle_dir: str | Path, workdir: str | Path, log_path: str | Path, ranks: int = 1
+) -> dict:
+    """Draw the sector settled in ``settle_dir`` by the schedule, in ``workdir``: sampled frames under
+    ``frames/``, drawn elements under ``drawn/`` (the restart and meshes are copied in first)."""
+    settle_dir, workdir = Path(settle_dir), Path(workdir)
+    for name in (*MESH_FILES.values(), DRAW_FILES["restart_file"]):
+        if settle_dir.resolve() != workdir.resolve():
+            (workdir / name).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copyfile(settle_dir / name, workdir / name)
+    for folder in ("frames", "drawn"):
+        for old in (workdir / folder).glob("*"):
+            old.unlink()
+    deck = write_deck(workdir / "draw.in", render_template(TEMPLATE, "draw", deck_values(setup, DRAW_FILES)))
+    result = run_liggghts(deck, workdir, log_path, ranks=ranks, output_dirs=("frames", "drawn"))
+    marks = result.marks
+    return {
+        "draw_start_step": int(marks["draw_start_step"]),
+        "draw_end_step": int(marks["draw_end_step"]),
+        "events": int(marks["events"]),
+        "drawn_kg_liggghts": float(marks["drawn_kg"]),
+        "slowest_month": float(marks["slowest_month"]),
+        "remaining_elements": int(marks["remaining_atoms"]),
+        "wall_time_s": result.wall_time_s,
+        "atom_steps_per_s": result.atom_steps_per_s,
+    }

@@ -1,0 +1,500 @@
+"""Charts of the cave sector and the hybrid method (paper Figs. 6 and 7, the ξ back-analysis, sections).
+
+Same style as :mod:`cavefrag.plots`: matplotlib Agg, one function per figure, units on every axis.
+The code is SI inside; PSD charts show sizes in mm (converted here) on a log axis and cumulative
+passing in % (given here as fractions 0–1). Every function writes a PNG at ``path`` (creating the
+parent folder), closes its figure, returns the path and raises ``ValueError`` naming the offending
+argument on bad input (mismatched lengths, empty data, non-finite values).
+"""
+
+from __future__ import annotations
+
+import math
+import textwrap
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.collections import EllipseCollection
+from matplotlib.colors import LogNorm, Normalize
+from matplotlib.figure import Figure
+from numpy.typing import ArrayLike, NDArray
+
+from cavefrag.plots import MM_PER_M
+
+DPI = 150
+PSD_FIGSIZE = (8.0, 5.5)
+"""Inches; with :data:`DPI` a PSD chart is 1200 × 825 pixels."""
+XI_FIGSIZE = (7.5, 5.0)
+SECTION_FIGSIZE = (8.0, 6.0)
+LOG_MISFIT_SPAN = 30.0
+"""Max/min ratio of the scanned misfit above which its axis is logarithmic (the minimum stays visible)."""
+PASSING_TOLERANCE = 1e-6
+"""How far a passing fraction may stray outside [0, 1] (rounding of a cumulative sum)."""
+
+__all__ = [
+    "cave_to_mill_dem_chart",
+    "drawpoint_vs_time_chart",
+    "sector_section_chart",
+    "xi_backanalysis_chart",
+]
+
+
+# -- checks -------------------------------------------------------------------------------------------
+
+
+def _vector(name: str, values: ArrayLike, length: int | None = None) -> NDArray[np.float64]:
+    """``values`` as a non-empty, finite 1-D float array (of ``length`` values when given)."""
+    try:
+        array = np.asarray(values, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name} must be an array of numbers: {exc}") from None
+    if array.ndim != 1:
+        raise ValueError(f"{name} must be 1-D, got shape {array.shape}")
+    if array.size == 0:
+        raise ValueError(f"{name} is empty")
+    if length is not None and array.size != length:
+        raise ValueError(f"{name} has {array.size} values, expected {length}")
+    if not np.all(np.isfinite(array)):
+        raise ValueError(f"{name} contains non-finite values (NaN or inf)")
+    return array
+
+
+def _sizes(name: str, sizes_m: ArrayLike, *, decreasing: bool) -> NDArray[np.float64]:
+    """Sieve sizes (m): finite, > 0, and strictly decreasing when ``decreasing``."""
+    sizes = _vector(name, sizes_m)
+    if np.any(sizes <= 0.0):
+        raise ValueError(f"{name} must be > 0 m, got minimum {float(sizes.min())!r}")
+    if decreasing and np.any(np.diff(sizes) >= 0.0):
+        raise ValueError(f"{name} must be strictly decreasing (upper size of each class)")
+    return sizes
+
+
+def _passing(name: str, passing: ArrayLike, length: int) -> NDArray[np.float64]:
+    """Cumulative passing fractions (0–1), one per size."""
+    values = _vector(name, passing, length)
+    if np.any(values < -PASSING_TOLERANCE) or np.any(values > 1.0 + PASSING_TOLERANCE):
+        raise ValueError(
+            f"{name} must be fractions in [0, 1], "
+            f"got range [{float(values.min())!r}, {float(values.max())!r}]"
+        )
+    return np.clip(values, 0.0, 1.0)
+
+
+def _curves(
+    name: str, curves: Sequence[tuple[str, ArrayLike]], length: int, *, allow_empty: bool
+) -> list[tuple[str, NDArray[np.float64]]]:
+    """``(label, passing)`` pairs checked one by one (the error names ``name[k]``)."""
+    items = list(curves)
+    if not items and not allow_empty:
+        raise ValueError(f"{name} is empty: give at least one (label, passing) pair")
+    out = []
+    for k, item in enumerate(items):
+        if len(item) != 2:
+            raise ValueError(f"{name}[{k}] must be a (label, passing) pair, got {len(item)} items")
+        label, values = item
+        out.append((_label(f"{name}[{k}] label", label), _passing(f"{name}[{k}] ({label})", values, length)))
+    return out
+
+
+def _label(name: str, label: object) -> str:
+    if not isinstance(label, str) or not label.strip():
+        raise ValueError(f"{name} must be a non-empty string, got {label!r}")
+    return label
+
+
+def _optional_positive(name: str, value: object) -> float | None:
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
+        raise ValueError(f"{name} must be a number or None, got {value!r}")
+    number = float(value)
+    if not math.isfinite(number) or number <= 0.0:
+        raise ValueError(f"{name} must be finite and > 0, got {value!r}")
+    return number
+
+
+# -- figure plumbing -------------------------------------------------------------------------------------
+
+
+def _psd_axes(title: str) -> tuple[Figure, Any]:
+    fig, ax = plt.subplots(figsize=PSD_FIGSIZE, constrained_layout=True)
+    ax.set_xscale("log")
+    ax.set_xlabel("size (mm)")
+    ax.set_ylabel("cumulative passing (%)")
+    ax.set_ylim(0.0, 100.0)
+    ax.grid(True, which="both", alpha=0.3)
+    if title:
+        ax.set_title(title)
+    return fig, ax
+
+
+def _save(fig: Figure, path: str | Path) -> Path:
+    """Write ``fig`` as PNG at ``path`` (parent folder created) and close it, even on error."""
+    path = Path(path)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fig.savefig(path, dpi=DPI, format="png")
+    finally:
+        plt.close(fig)
+    return path
+
+
+# -- Fig. 6: drawpoint PSDs over time ----------------------------------------------------------------
+
+
+def drawpoint_vs_time_chart(
+    sizes_m: ArrayLike,
+    primary_passing: ArrayLike,
+    windows: Sequence[tuple[str, ArrayLike]],
+    path: str | Path,
+    *,
+    measured: Sequence[tuple[str, ArrayLike, ArrayLike]] = (),
+    contrast: Sequence[tuple[str, ArrayLike]] = (),
+    title: str = "",
+) -> Path:
+    """Paper Fig. 6: drawpoint PSDs per draw window against the primary PSD and measured sieving.
+
+    ``sizes_m`` are the sieve sizes (upper size of each class, m, strictly decreasing) at which
+    ``primary_passing`` and every passing array of ``windows`` (``(label, passing)``, e.g.
+    ``("drawpoint 0–6 mo", arr)``) and ``contrast`` are given, as fractions 0–1. The primary is drawn
+    in black, each window in its own colour, each ``contrast`` curve (e.g. ξ = 100 %) dashed, in
+    the colour of the window at the same position when there are as many as windows (grey
+    otherwise). ``measured`` = ``(label, sizes_m, passing)`` triples at their own sieve sizes,
+    plotted as markers, coloured like the window at the same position when the counts match.
+    """
+    sizes = _sizes("sizes_m", sizes_m, decreasing=True)
+    primary = _passing("primary_passing", primary_passing, sizes.size)
+    window_curves = _curves("windows", windows, sizes.size, allow_empty=False)
+    contrast_curves = _curves("contrast", contrast, sizes.size, allow_empty=True)
+    measured_sets = []
+    for k, item in enumerate(measured):
+        if len(item) != 3:
+            raise ValueError(
+                f"measured[{k}] must be a (label, sizes_m, passing) triple, got {len(item)} items"
+            )
+        label, m_sizes, m_passing = item
+        label = _label(f"measured[{k}] label", label)
+        m_sizes = _sizes(f"measured[{k}] ({label}) sizes_m", m_sizes, decreasing=False)
+        m_passing = _passing(f"measured[{k}] ({label}) passing", m_passing, m_sizes.size)
+        order = np.argsort(-m_sizes, kind="stable")
+        measured_sets.append((label, m_sizes[order], m_passing[order]))
+
+    colours = [f"C{k % 10}" for k in range(len(window_curves))]
+    size_mm = sizes * MM_PER_M
+    fig, ax = _psd_axes(title or "Drawpoint PSD against time drawn")
+    ax.plot(size_mm, 100.0 * primary, color="black", lw=2, label="primary")
+    for (label, values), colour in zip(window_curves, colours, strict=True):
+        ax.plot(size_mm, 100.0 * values, color=colour, lw=1.8, label=label)
+    paired_contrast = len(contrast_curves) == len(window_curves)
+    greys = plt.cm.Greys(np.linspace(0.45, 0.8, max(len(contrast_curves), 1)))
+    for k, (label, values) in enumerate(contrast_curves):
+        colour = colours[k] if paired_contrast else greys[k]
+        ax.plot(size_mm, 100.0 * values, color=colour, ls="--", lw=1.2, label=label)
+    paired_measured = len(measured_sets) == len(window_curves)
+    markers = "osD^vP*X"
+    for k, (label, m_sizes, m_passing) in enumerate(measured_sets):
+        colour = colours[k] if paired_measured else f"C{(len(window_curves) + k) % 10}"
+        ax.plot(
+            m_sizes * MM_PER_M,
+            100.0 * m_passing,
+            ls="none",
+            marker=markers[k % len(markers)],
+            ms=6,
+            mfc="none",
+            mew=1.5,
+            color=colour,
+            label=label,
+        )
+    ax.legend(loc="upper left", fontsize="small")
+    return _save(fig, path)
+
+
+# -- Fig. 7: cave to mill ------------------------------------------------------------------------------
+
+
+def cave_to_mill_dem_chart(
+    sizes_m: ArrayLike,
+    stages: Sequence[tuple[str, ArrayLike]],
+    path: str | Path,
+    *,
+    measured_sag_feed: tuple[ArrayLike, ArrayLike] | None = None,
+    title: str = "",
+) -> Path:
+    """Paper Fig. 7: primary → drawpoint → crusher → stockpile → SAG feed, with the measured SAG feed.
+
+    ``stages`` = ``(label, passing)`` in chain order, passing (fractions 0–1) at ``sizes_m`` (upper
+    size of each class, m, strictly decreasing); coloured along the chain by a colour map.
+    ``measured_sag_feed`` = ``(sizes_m, passing)`` at its own sieve sizes, drawn as a dotted black
+    line with markers labelled "measured SAG feed".
+    """
+    sizes = _sizes("sizes_m", sizes_m, decreasing=True)
+    stage_curves = _curves("stages", stages, sizes.size, allow_empty=False)
+    measured = None
+    if measured_sag_feed is not None:
+        if len(measured_sag_feed) != 2:
+            raise ValueError(
+                f"measured_sag_feed must be a (sizes_m, passing) pair, got {len(measured_sag_feed)} items"
+            )
+        m_sizes = _sizes("measured_sag_feed sizes_m", measured_sag_feed[0], decreasing=False)
+        m_passing = _passing("measured_sag_feed passing", measured_sag_feed[1], m_sizes.size)
+        order = np.argsort(-m_sizes, kind="stable")
+        measured = (m_sizes[order], m_passing[order])
+
+    fig, ax = _psd_axes(f"Cave to mill: {title}" if title else "Cave to mill")
+    colours = plt.cm.viridis(np.linspace(0.0, 0.9, len(stage_curves)))
+    for (label, values), colour in zip(stage_curves, colours, strict=True):
+        ax.plot(sizes * MM_PER_M, 100.0 * values, marker=".", ms=3, color=colour, label=label)
+    if measured is not None:
+        ax.plot(
+            measured[0] * MM_PER_M,
+            100.0 * measured[1],
+            color="black",
+            ls=":",
+            lw=1.5,
+            marker="o",
+            ms=4,
+            label="measured SAG feed",
+        )
+    ax.legend(title="stage", loc="upper left", fontsize="small")
+    return _save(fig, path)
+
+
+# -- ξ back-analysis --------------------------------------------------------------------------------------
+
+FIT_KEYS = (
+    "scan_xi",
+    "scan_misfit",
+    "xi",
+    "interval_low",
+    "interval_high",
+    "misfit_threshold",
+    "identifiable",
+    "message",
+    "confidence",
+    "bounds",
+)
+
+
+def xi_backanalysis_chart(
+    fit: Mapping[str, Any], path: str | Path, *, generating_xi: float | None = None
+) -> Path:
+    """The misfit S(ξ) of the back-analysis, its threshold, optimum and confidence interval.
+
+    ``fit`` is the JSON dict of :meth:`cavefrag.hybrid.backanalysis.XiFit.to_json` (keys
+    :data:`FIT_KEYS`; ``misfit_min`` is used for the optimum's height when present). Drawn: S against
+    ξ (log axis) over the scan, the threshold S_min·(1 + F/(N−1)) dashed, the optimum as a marker, the
+    interval shaded (an open end is shaded from the optimum to the search bound with hatching and
+    noted in the legend), and ``generating_xi`` (the ξ a synthetic data set was made from) as a
+    dotted vertical line. When ``identifiable`` is False the message is written on the plot instead
+    of an optimum marker. The misfit axis is logarithmic when S > 0 over the scan and varies by more
+    than :data:`LOG_MISFIT_SPAN` (so the minimum and the threshold stay readable), linear from 0 otherwise.
+    """
+    if not isinstance(fit, Mapping):
+        raise ValueError(f"fit must be a mapping (the back-analysis JSON), got {type(fit).__name__}")
+    missing = [key for key in FIT_KEYS if key not in fit]
+    if missing:
+        raise ValueError(f"fit is missing keys {missing}")
+    scan_xi = _vector("fit['scan_xi']", fit["scan_xi"])
+    if np.any(scan_xi <= 0.0):
+        raise ValueError("fit['scan_xi'] must be > 0 (plotted on a log axis)")
+    scan_s = _vector("fit['scan_misfit']", fit["scan_misfit"], scan_xi.size)
+    bounds = _vector("fit['bounds']", fit["bounds"], 2)
+    if not 0.0 < bounds[0] < bounds[1]:
+        raise ValueError(f"fit['bounds'] must be [low, high] with 0 < low < high, got {bounds.tolist()}")
+    xi = _optional_positive("fit['xi']", fit["xi"])
+    low = _optional_positive("fit['interval_low']", fit["interval_low"])
+    high = _optional_positive("fit['interval_high']", fit["interval_high"])
+    threshold = _optional_positive("fit['misfit_threshold']", fit["misfit_threshold"])
+    confidence = _optional_positive("fit['confidence']", fit["confidence"])
+    generating = _optional_positive("generating_xi", generating_xi)
+    identifiable = fit["identifiable"]
+    if not isinstance(identifiable, bool | np.bool_):
+        raise ValueError(f"fit['identifiable'] must be a boolean, got {identifiable!r}")
+    message = fit["message"]
+    if not isinstance(message, str):
+        raise ValueError(f"fit['message'] must be a string, got {message!r}")
+    if identifiable and xi is None:
+        raise ValueError("fit['xi'] is None although fit['identifiable'] is True")
+    level = f"{confidence:.0%}" if confidence is not None and confidence < 1.0 else "confidence"
+
+    order = np.argsort(scan_xi, kind="stable")
+    fig, ax = plt.subplots(figsize=XI_FIGSIZE, constrained_layout=True)
+    ax.semilogx(scan_xi[order], scan_s[order], "-", color="C0", marker=".", ms=4, lw=1.5, label="misfit scan")
+    if threshold is not None:
+        ax.axhline(threshold, color="C3", ls="--", lw=1.2, label=f"threshold S = {threshold:.3g} ({level})")
+    if xi is not None:
+        _interval_band(ax, xi, low, high, (float(bounds[0]), float(bounds[1])), level)
+    if identifiable and xi is not None:
+        s_min = fit.get("misfit_min")
+        s_hat = (
+            float(s_min)
+            if isinstance(s_min, int | float) and math.isfinite(s_min)
+            else float(np.interp(math.log(xi), np.log(scan_xi[order]), scan_s[order]))
+        )
+        ax.plot(
+            [xi],
+            [s_hat],
+            ls="none",
+            marker="*",
+            ms=14,
+            color="C3",
+            mec="black",
+            label=f"optimum ξ = {xi:.3g}",
+        )
+    note_lines = [] if identifiable else textwrap.wrap(message or "ξ is not identifiable", 70)
+    if note_lines:
+        ax.text(
+            0.5,
+            0.97,
+            "\n".join(note_lines),
+            transform=ax.transAxes,
+            ha="center",
+            va="top",
+            fontsize="small",
+            bbox={"boxstyle": "round", "facecolor": "lightyellow", "edgecolor": "grey"},
+        )
+    if generating is not None:
+        ax.axvline(
+            generating, color="black", ls=":", lw=1.5, label=f"generating ξ = {generating:.3g} (synthetic)"
+        )
+    ax.set_xlim(float(bounds[0]), float(bounds[1]))
+    if _log_misfit_axis(scan_s):
+        ax.set_yscale("log")
+    else:
+        ax.set_ylim(bottom=0.0)
+    if note_lines:
+        _headroom(ax, min(0.45, 0.06 + 0.06 * len(note_lines)))
+    ax.set_xlabel("shear comminution efficiency ξ (-)")
+    ax.set_ylabel("misfit Σ(ΔP)² (-)")
+    ax.set_title("Back-analysis of ξ against drawpoint PSDs")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(loc="best", fontsize="small")
+    return _save(fig, path)
+
+
+def _log_misfit_axis(scan_s: NDArray[np.float64]) -> bool:
+    """A log misfit axis when S > 0 everywhere and spans more than :data:`LOG_MISFIT_SPAN` (else linear)."""
+    smallest = float(scan_s.min())
+    return smallest > 0.0 and float(scan_s.max()) / smallest > LOG_MISFIT_SPAN
+
+
+def _headroom(ax: Any, fraction: float) -> None:
+    """Raise the top of the y axis so the data fill only the lower ``1 - fraction`` (room for a note)."""
+    bottom, top = ax.get_ylim()
+    if ax.get_yscale() == "log":
+        span = math.log10(top) - math.log10(bottom)
+        ax.set_ylim(bottom, 10.0 ** (math.log10(bottom) + span / (1.0 - fraction)))
+    else:
+        ax.set_ylim(bottom, bottom + (top - bottom) / (1.0 - fraction))
+
+
+def _interval_band(
+    ax: Any, xi: float, low: float | None, high: float | None, bounds: tuple[float, float], level: str
+) -> None:
+    """Shade the interval: closed part solid; an open end hatched from the optimum to the bound."""
+    start = low if low is not None else xi
+    stop = high if high is not None else xi
+    ends = f"[{'open' if low is None else f'{low:.3g}'}, {'open' if high is None else f'{high:.3g}'}]"
+    if stop > start:
+        ax.axvspan(start, stop, color="C2", alpha=0.2, lw=0, label=f"{level} interval {ends}")
+    for end, bound, side in ((low, bounds[0], "below"), (high, bounds[1], "above")):
+        if end is None and not math.isclose(xi, bound, rel_tol=1e-9):
+            ax.axvspan(
+                min(xi, bound),
+                max(xi, bound),
+                facecolor="none",
+                edgecolor="C2",
+                hatch="//",
+                lw=0,
+                label=f"interval open {side}: S under threshold up to the bound {bound:g}",
+            )
+
+
+# -- sections of the sector ------------------------------------------------------------------------------
+
+
+def sector_section_chart(
+    x_m: ArrayLike,
+    z_m: ArrayLike,
+    radius_m: ArrayLike,
+    values: ArrayLike,
+    path: str | Path,
+    *,
+    label: str,
+    unit: str,
+    log: bool = False,
+    outline: ArrayLike | None = None,
+    title: str = "",
+) -> Path:
+    """A vertical section of the sector: each element a circle of its true radius coloured by ``values``.
+
+    The caller selects the elements in a slab; ``x_m``, ``z_m`` (m) are their centres in the section
+    plane and ``radius_m`` their radii, all of the same length as ``values``. The colour bar reads
+    ``f"{label} ({unit})"``; with ``log`` a logarithmic scale, values ≤ 0 shown at the smallest
+    positive value. ``outline`` is an optional (n, 2) polyline (x, z in m) of the drawbell floor,
+    drawn in grey.
+    """
+    x = _vector("x_m", x_m)
+    z = _vector("z_m", z_m, x.size)
+    radius = _vector("radius_m", radius_m, x.size)
+    if np.any(radius <= 0.0):
+        raise ValueError(f"radius_m must be > 0 m, got minimum {float(radius.min())!r}")
+    data = _vector("values", values, x.size)
+    label = _label("label", label)
+    if not isinstance(unit, str):
+        raise ValueError(f"unit must be a string, got {unit!r}")
+    line = None
+    if outline is not None:
+        line = np.asarray(outline, dtype=float)
+        if line.ndim != 2 or line.shape[1] != 2 or line.shape[0] < 2:
+            raise ValueError(f"outline must be an (n, 2) array of (x, z) with n ≥ 2, got shape {line.shape}")
+        if not np.all(np.isfinite(line)):
+            raise ValueError("outline contains non-finite values (NaN or inf)")
+
+    norm: Normalize
+    if log:
+        positive = data[data > 0.0]
+        if positive.size == 0:
+            raise ValueError(f"values has no positive value, so log=True cannot colour it ({label})")
+        smallest = float(positive.min())
+        data = np.maximum(data, smallest)
+        norm = LogNorm(vmin=smallest, vmax=max(float(data.max()), smallest * (1.0 + 1e-12)))
+    else:
+        norm = Normalize(vmin=float(data.min()), vmax=float(data.max()))
+
+    fig, ax = plt.subplots(figsize=SECTION_FIGSIZE, constrained_layout=True)
+    circles = EllipseCollection(
+        2.0 * radius,
+        2.0 * radius,
+        np.zeros_like(radius),
+        units="xy",
+        offsets=np.column_stack([x, z]),
+        offset_transform=ax.transData,
+        cmap="viridis",
+        norm=norm,
+        edgecolors="none",
+    )
+    circles.set_array(data)
+    ax.add_collection(circles)
+    x_lo, x_hi = float(np.min(x - radius)), float(np.max(x + radius))
+    z_lo, z_hi = float(np.min(z - radius)), float(np.max(z + radius))
+    if line is not None:
+        ax.plot(line[:, 0], line[:, 1], color="grey", lw=2, label="drawbell floor")
+        x_lo, x_hi = min(x_lo, float(line[:, 0].min())), max(x_hi, float(line[:, 0].max()))
+        z_lo, z_hi = min(z_lo, float(line[:, 1].min())), max(z_hi, float(line[:, 1].max()))
+        ax.legend(loc="upper right", fontsize="small")
+    pad = 0.02 * max(x_hi - x_lo, z_hi - z_lo)
+    ax.set_xlim(x_lo - pad, x_hi + pad)
+    ax.set_ylim(z_lo - pad, z_hi + pad)
+    ax.set_aspect("equal", adjustable="box")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("z (m)")
+    ax.set_title(title or f"Section: {label}")
+    fig.colorbar(circles, ax=ax, label=f"{label} ({unit})", shrink=0.9)
+    return _save(fig, path)

@@ -1,0 +1,258 @@
+"""Streaming element histories: closed-form sums on affine motions, draw/entry bookkeeping, the file."""
+
+from __future__ import annotations
+
+import inspect
+import math
+
+import h5py
+import numpy as np
+import pytest
+
+from cavefrag.cave import histories
+from cavefrag.cave.histories import HistoryAccumulator, Sample, iter_samples, read_element_table
+from cavefrag.cave.zones import ZoneThresholds
+from cavefrag.liggghts.history import FORMAT_VERSION, read_history, units_of
+from tests.cave.test_kinematics import CAVE, deform, packing, simple_shear
+
+PHI = 0.6
+GAMMA = 0.05
+D_GAMMA = GAMMA * math.sqrt(1.0 + GAMMA**2 / 3.0)  # exact equivalent shear strain of each step
+SHEARING = ZoneThresholds(shear_rate_per_month=0.01, speed_m_per_month=1e3)
+MONTHS = (0.0, 1.5, 3.0)
+PRESSURES = (1.0e6, 2.0e6, 4.0e6)
+TAU = 3.0e5  # σ_xy of sample 1
+
+
+def scene(seed=0):
+    x0, lo, hi = packing(10, 10, 6, seed=seed)
+    rng = np.random.default_rng(seed)
+    ids = 7 * np.arange(len(x0), dtype=np.int64) + 3
+    radius = rng.uniform(1.0, 2.0, len(x0))
+    positions = [x0]
+    for _ in MONTHS[1:]:
+        step = deform(positions[-1], simple_shear(GAMMA), (hi + lo) / 2, lo, hi, CAVE, (1.0, 0.0, 0.0))
+        positions.append(step)
+    return ids, radius, positions, lo, hi
+
+
+def make_sample(month, ids, x, radius, p, tau=0.0, rows=None):
+    """A sample with hydrostatic stress p (compression) and σ_xy = τ, LIGGGHTS sign and Pa·m³ scaling."""
+    rows = np.arange(len(ids)) if rows is None else rows
+    bulk_volume = 4.0 / 3.0 * math.pi * radius[rows] ** 3 / PHI
+    s = np.zeros((len(rows), 6))
+    s[:, :3] = (-p * bulk_volume)[:, None]
+    s[:, 3] = -tau * bulk_volume
+    return Sample(month, ids[rows], x[rows], radius[rows], 1000.0 * radius[rows], s)
+
+
+def accumulate(path, samples, thresholds=SHEARING):
+    *_, lo, hi = scene()
+    acc = HistoryAccumulator(path, lo, hi, CAVE, PHI, thresholds, attrs={"run": "test"}, config_hash="abc")
+    for sample in samples:
+        acc.add(sample)
+    return acc.close()
+
+
+def shuffled_samples():
+    ids, radius, positions, _, _ = scene()
+    rng = np.random.default_rng(5)
+    return [
+        make_sample(m, ids, x, radius, p, TAU if k == 1 else 0.0, rng.permutation(len(ids)))
+        for k, (m, x, p) in enumerate(zip(MONTHS, positions, PRESSURES, strict=True))
+    ]
+
+
+def test_affine_shear_closed_forms(tmp_path):
+    table = accumulate(tmp_path / "h.h5", shuffled_samples())
+    ids, radius, positions, _, _ = scene()
+    np.testing.assert_array_equal(table["id"], np.sort(ids))
+    np.testing.assert_allclose(table["gamma"], 2 * D_GAMMA, rtol=1e-9)
+    expected_work = D_GAMMA * ((PRESSURES[0] + PRESSURES[1]) / 2 + (PRESSURES[1] + PRESSURES[2]) / 2)
+    np.testing.assert_allclose(table["stress_gamma_pa"], expected_work, rtol=1e-9)
+    np.testing.assert_allclose(table["months_shearing"], MONTHS[-1], rtol=1e-15)
+    assert np.all(table["months_plug"] == 0.0) and np.all(table["months_stagnant"] == 0.0)
+    np.testing.assert_allclose(table["max_mean_stress_pa"], max(PRESSURES), rtol=1e-12)
+    np.testing.assert_allclose(table["max_octahedral_shear_stress_pa"], math.sqrt(2.0 / 3.0) * TAU, rtol=1e-9)
+    assert np.all(table["entry_month"] == 0.0) and np.all(table["last_month"] == 3.0)
+    assert np.all(table["n_samples"] == 3) and np.all(table["n_intervals"] == 2)
+    assert np.all(table["n_invalid_intervals"] == 0)
+    order = np.argsort(ids)
+    np.testing.assert_allclose(table["first_position_m"], positions[0][order], rtol=1e-15)
+    np.testing.assert_allclose(table["last_position_m"], positions[2][order], rtol=1e-15)
+    np.testing.assert_allclose(table["radius_m"], radius[order], rtol=1e-15)
+    # net displacement = 2 γ (z − c_z) + 2 m of translation along x, unwrapped
+    z_centre = 0.5 * 6 * 2.0
+    dx = 2 * GAMMA * (positions[0][order, 2] - z_centre) + 2.0
+    np.testing.assert_allclose(table["displacement_m"][:, 0], dx, rtol=0, atol=1e-9)
+
+
+def test_zone_time_follows_speed_when_not_shearing(tmp_path):
+    ids, _, positions, lo, hi = scene()
+    speed_threshold = 0.7  # speeds |1 m + γ (z − c_z)| / 1.5 month span ~0.48–0.85 m/month
+    thresholds = ZoneThresholds(shear_rate_per_month=1.0, speed_m_per_month=speed_threshold)
+    table = accumulate(tmp_path / "h.h5", shuffled_samples(), thresholds)
+    z = positions[0][np.argsort(ids), 2]
+    speed = np.abs(GAMMA * (z - (hi[2] + lo[2]) / 2) + 1.0) / 1.5
+    plug = speed >= speed_threshold
+    assert 100 < plug.sum() < len(plug) - 100
+    np.testing.assert_allclose(table["months_plug"], np.where(plug, 3.0, 0.0), rtol=1e-15)
+    np.testing.assert_allclose(table["months_stagnant"], np.where(plug, 0.0, 3.0), rtol=1e-15)
+    assert np.all(table["months_shearing"] == 0.0)
+
+
+def test_zero_month_interval_adds_strain_but_no_time(tmp_path):
+    ids, radius, positions, _, _ = scene()
+    samples = [make_sample(m, ids, x, radius, 1e6) for m, x in zip((0.0, 1.5, 1.5), positions, strict=True)]
+    path = tmp_path / "h.h5"
+    table = accumulate(path, samples)
+    np.testing.assert_allclose(table["gamma"], 2 * D_GAMMA, rtol=1e-9)
+    np.testing.assert_allclose(table["months_shearing"], 1.5, rtol=1e-15)
+    zones = [data["zone"] for _, data in iter_samples(path)]
+    assert np.all(zones[0] == -1) and np.all(zones[1] == 1) and np.all(zones[2] == -1)
+
+
+def test_drawn_and_entering_elements(tmp_path):
+    ids, radius, positions, _, _ = scene()
+    n = len(ids)
+    drawn, entering = np.arange(0, 5), np.arange(n - 5, n)
+    keep = np.setdiff1d(np.arange(n), entering)
+    rows = [keep, keep, np.setdiff1d(np.arange(n), drawn)]
+    samples = [
+        make_sample(m, ids, x, radius, 1e6, rows=r) for m, x, r in zip(MONTHS, positions, rows, strict=True)
+    ]
+    table = accumulate(tmp_path / "h.h5", samples)
+    row = {i: k for k, i in enumerate(table["id"])}
+    for j in drawn:
+        k = row[ids[j]]
+        assert table["last_month"][k] == 1.5 and table["entry_month"][k] == 0.0
+        assert table["gamma"][k] == pytest.approx(D_GAMMA, rel=1e-9)
+        assert table["months_shearing"][k] == 1.5 and table["n_samples"][k] == 2
+        np.testing.assert_array_equal(table["last_position_m"][k], positions[1][j])
+    for j in entering:
+        k = row[ids[j]]
+        assert table["entry_month"][k] == 3.0 and table["last_month"][k] == 3.0
+        assert table["gamma"][k] == 0.0 and table["n_samples"][k] == 1 and table["n_intervals"][k] == 0
+        assert table["months_shearing"][k] + table["months_plug"][k] + table["months_stagnant"][k] == 0.0
+        np.testing.assert_array_equal(table["first_position_m"][k], positions[2][j])
+    others = np.setdiff1d(np.arange(n), np.concatenate([drawn, entering]))
+    np.testing.assert_allclose(table["gamma"][[row[i] for i in ids[others]]], 2 * D_GAMMA, rtol=1e-9)
+
+
+def test_file_units_attrs_and_lazy_samples(tmp_path):
+    path = tmp_path / "sub" / "h.h5"
+    samples = shuffled_samples()
+    table = accumulate(path, samples)
+    units = units_of(path)
+    assert all(units.values()), [k for k, v in units.items() if not v]
+    assert units["elements/gamma"] == "1" and units["elements/stress_gamma_pa"] == "Pa"
+    assert units["elements/entry_month"] == "month" and units["elements/mass_kg"] == "kg"
+    assert units["samples/000001/x_m"] == "m" and units["samples/000002/mean_stress_pa"] == "Pa"
+    _, attrs = read_history(path, expected_hash="abc")
+    assert attrs["format_version"] == FORMAT_VERSION and attrs["run"] == "test" and attrs["n_samples"] == 3
+    assert attrs["solid_fraction"] == PHI and attrs["n_neighbours"] == 12
+    assert attrs["zone_shear_rate_per_month"] == 0.01 and "mean stress" in attrs["stress_measure"]
+    assert "Green-Lagrange" in attrs["strain_measure"]
+    assert not (tmp_path / "sub" / ".h.h5.tmp").exists()
+    read = read_element_table(path, expected_hash="abc")
+    assert read.keys() == table.keys()
+    for key in table:
+        np.testing.assert_array_equal(read[key], table[key])
+    with pytest.raises(ValueError, match="config hash"):
+        read_element_table(path, expected_hash="other")
+    gen = iter_samples(path)
+    assert inspect.isgenerator(gen)
+    month, first = next(gen)
+    assert month == 0.0
+    np.testing.assert_array_equal(first["id"], samples[0].ids)
+    np.testing.assert_array_equal(first["z_m"], samples[0].positions_m[:, 2])
+    assert np.all(first["shear_strain_increment"] == 0.0) and not first["matched"].any()
+    rest = list(gen)
+    assert [m for m, _ in rest] == [1.5, 3.0]
+    np.testing.assert_allclose(rest[0][1]["shear_strain_increment"], D_GAMMA, rtol=1e-9)
+    assert rest[0][1]["valid"].all() and rest[1][1]["matched"].all()
+    np.testing.assert_allclose(rest[1][1]["mean_stress_pa"], PRESSURES[2], rtol=1e-12)
+
+
+def bad(sample, **changes):
+    fields = {k: getattr(sample, k) for k in Sample.__dataclass_fields__}
+    return Sample(**{**fields, **changes})
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        (lambda s: bad(s, month=1.0), "month 1.0 is before the previous month 1.5"),
+        (lambda s: bad(s, ids=np.where(np.arange(len(s.ids)) == 1, s.ids[0], s.ids)), "duplicate ids"),
+        (lambda s: bad(s, stress_volume_pa_m3=np.where(np.eye(len(s.ids), 6, dtype=bool), np.nan, 0.0)),
+         "stress_volume_pa_m3 has non-finite"),
+        (lambda s: bad(s, positions_m=s.positions_m[:-1]), "positions_m must have shape"),
+        (lambda s: bad(s, month=float("nan")), "month must be finite"),
+    ],
+)  # fmt: skip
+def test_bad_input_raises_and_removes_temp_file(tmp_path, change, message):
+    samples = shuffled_samples()
+    *_, lo, hi = scene()
+    path = tmp_path / "h.h5"
+    acc = HistoryAccumulator(path, lo, hi, CAVE, PHI, SHEARING, config_hash="abc")
+    acc.add(samples[0])
+    acc.add(samples[1])
+    with pytest.raises(ValueError, match=message):
+        acc.add(change(samples[2]))
+    assert not path.exists() and not acc.tmp_path.exists()
+    with pytest.raises(ValueError, match="closed or aborted"):
+        acc.add(samples[2])
+
+
+def test_constructor_checks(tmp_path):
+    *_, lo, hi = scene()
+    with pytest.raises(ValueError, match="reserved file attributes \\['config_hash'\\]"):
+        HistoryAccumulator(
+            tmp_path / "h.h5", lo, hi, CAVE, PHI, SHEARING, attrs={"config_hash": "x"}, config_hash=""
+        )
+    with pytest.raises(ValueError, match="solid_fraction"):
+        HistoryAccumulator(tmp_path / "h.h5", lo, hi, CAVE, 1.5, SHEARING, config_hash="")
+    with pytest.raises(ValueError, match="periodic"):
+        HistoryAccumulator(tmp_path / "h.h5", lo, hi, (True, False), PHI, SHEARING, config_hash="")
+    acc = HistoryAccumulator(tmp_path / "h.h5", lo, hi, CAVE, PHI, SHEARING, config_hash="")
+    with pytest.raises(ValueError, match="no samples"):
+        acc.close()
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_failure_while_writing_leaves_no_file(tmp_path, monkeypatch):
+    path = tmp_path / "h.h5"
+    path.write_bytes(b"previous run")
+    samples = shuffled_samples()
+    calls = {"n": 0}
+    real = histories._dataset
+
+    def flaky(group, name, values, unit):
+        calls["n"] += 1
+        if calls["n"] > 15:
+            raise OSError("disk full")
+        real(group, name, values, unit)
+
+    monkeypatch.setattr(histories, "_dataset", flaky)
+    with pytest.raises(OSError, match="disk full"):
+        accumulate(path, samples)
+    assert path.read_bytes() == b"previous run"  # the old file is untouched
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["h.h5"]
+
+
+def test_exception_in_with_block_aborts(tmp_path):
+    ids, *_, lo, hi = scene()
+    path = tmp_path / "h.h5"
+    with (
+        pytest.raises(RuntimeError),
+        HistoryAccumulator(path, lo, hi, CAVE, PHI, SHEARING, config_hash="") as acc,
+    ):
+        acc.add(shuffled_samples()[0])
+        assert acc.tmp_path.exists()
+        raise RuntimeError("reader failed")
+    assert list(tmp_path.iterdir()) == []
+    with HistoryAccumulator(path, lo, hi, CAVE, PHI, SHEARING, config_hash="") as acc:
+        for sample in shuffled_samples():
+            acc.add(sample)
+    with h5py.File(path, "r") as h5:
+        assert h5.attrs["n_elements"] == len(ids) and len(h5["samples"]) == 3
