@@ -16,11 +16,13 @@ from cavefrag.hybrid.products import CAVE_STAGES
 
 PRIMARY_STAGE = "primary"
 SAG_FEED_STAGE = "sag_feed"
-RESERVED_STAGES: tuple[str, ...] = (PRIMARY_STAGE, *CAVE_STAGES, SAG_FEED_STAGE)
+CONTRAST_STAGE = "drawpoint_xi1"
+"""The drawpoint PSD at ξ = 1 (the contrast curve of Fig. 6)."""
+RESERVED_STAGES: tuple[str, ...] = (PRIMARY_STAGE, *CAVE_STAGES, CONTRAST_STAGE, SAG_FEED_STAGE)
 """Workflow stage names besides the devices': a device of one of these names would overwrite that
 stage's PSD CSV and summary entry, so they are refused as device names."""
 
-SHARED_RESULTS = ("shear_cell",)
+SHARED_RESULTS = ("shear_cell", "cave")
 """Folders of ``results/`` that belong to no mine (the DEM runs shared by hash): not a mine name."""
 
 MAX_SIZE_CLASSES = 200
@@ -164,29 +166,53 @@ def _lab_data(path: Path) -> object:
     return read_lab_data(path)
 
 
+def _measured_psd(path: Path) -> object:
+    from cavefrag.hybrid.measured import read_measured_psd
+
+    return read_measured_psd(path)
+
+
 INPUT_FILES: dict[tuple[str, ...], Callable[[Path], object]] = {
     ("attrition", "lab_data_csv"): _lab_data,
+    ("measured", "drawpoint", "*"): _measured_psd,
+    ("measured", "sag_feed_csv"): _measured_psd,
 }
-"""Every config key naming an input file (``None`` = none given) → a reader that raises ``ValueError``
-on bad content. A new file key must be added here to be checked at validation."""
+"""Every config key naming an input file (``None`` = none given; ``*`` = every value of a mapping) →
+a reader that raises ``ValueError`` on bad content. A new file key must be added here to be checked
+at validation."""
+
+
+def _named_files(node: Any, keys: tuple[str, ...], prefix: str) -> list[tuple[str, Any]]:
+    """(dotted key, value) of every file the key pattern names in ``node``."""
+    if not keys:
+        return [] if node is None else [(prefix, node)]
+    if not isinstance(node, Mapping):
+        return []
+    head, rest = keys[0], keys[1:]
+    names = list(node) if head == "*" else [head]
+    return [
+        found
+        for name in names
+        for found in _named_files(node.get(name), rest, f"{prefix}.{name}" if prefix else str(name))
+    ]
 
 
 def check_input_files(config: Mapping[str, Any]) -> None:
     """Each named input file exists (relative to the working directory), is readable and parses."""
-    for keys, read in INPUT_FILES.items():
-        node: Any = config
-        for part in keys:
-            node = node.get(part) if isinstance(node, Mapping) else None
-        if node is None:
-            continue
-        key, path = ".".join(keys), Path(node)
-        if not path.exists():
-            raise ValueError(
-                f"{key_value(key, node)}: no such file (relative to the working directory {Path.cwd()})"
-            )
-        if not path.is_file() or not os.access(path, os.R_OK):
-            raise ValueError(f"{key_value(key, node)}: not a readable file")
-        try:
-            read(path)
-        except ValueError as exc:
-            raise ValueError(f"{key_value(key, node)}: {exc}") from exc
+    for pattern, read in INPUT_FILES.items():
+        for key, node in _named_files(config, pattern, ""):
+            _check_file(key, node, read)
+
+
+def _check_file(key: str, node: Any, read: Callable[[Path], object]) -> None:
+    path = Path(node)
+    if not path.exists():
+        raise ValueError(
+            f"{key_value(key, node)}: no such file (relative to the working directory {Path.cwd()})"
+        )
+    if not path.is_file() or not os.access(path, os.R_OK):
+        raise ValueError(f"{key_value(key, node)}: not a readable file")
+    try:
+        read(path)
+    except ValueError as exc:
+        raise ValueError(f"{key_value(key, node)}: {exc}") from exc

@@ -2,12 +2,14 @@
 # (relative to this folder); its keys are read first and the keys below replace them (sections
 # merge key by key, lists are replaced whole), in Snakemake and in cavefrag.config.load_config:
 #   snakemake --cores 2 --configfile config/ci.yaml
-# Only these keys differ from config/config.yaml: a coarser size grid and a small shear cell.
+# Only these keys differ from config/config.yaml: a coarser size grid, a small shear cell, and a
+# one-drawpoint sector with a 60 m column drawn for 2 months.
 base: config.yaml
 
 mine:
   name: ci
   description: "CI-sized overlay of the default example mine"
+  report_months: [1.0, 2.0]
 
 size_classes:
   bottom_m: 1.0e-3
@@ -21,3 +23,7 @@ shear_cell:           # few particles, short strain, quick compaction
   settle_steps: 5000
   ramp_steps: 3000
   hold_steps: 6000
+
+cave:
+  sector: {drawpoints_x: 1, drawpoints_y: 1, column_height_m: 60.0}
+  dem: {settle_s: 30.0, ranks: 1}

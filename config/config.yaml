@@ -32,9 +32,12 @@ ore:                  # JK drop-weight parameters (illustrative, A*b = 56: mediu
     # 0.01, far below Hardin's prediction; crushed rock shows D of 2.5-2.9 (Turcotte 1986).
     fractal_dimension: 2.8
 
-cave:
+cave:                 # a 2 x 2 sector of a panel cave, 200 m of caved column (schema defaults)
   air_gap_m: 20.0
-  nominal:            # PLACEHOLDERS until the cave-sector DEM supplies element histories
+  shear_efficiency_xi: 0.05
+  sector: {drawpoints_x: 2, drawpoints_y: 2, spacing_x_m: 15.0, spacing_y_m: 18.0, column_height_m: 200.0}
+  dem: {settle_s: 60.0}
+  nominal:            # only for `loading: nominal` (a quick look without the DEM)
     normal_stress_pa: 1.0e+6
     shear_strain: 4.0
     octahedral_stress_pa: 4.0e+6
@@ -52,3 +55,6 @@ circuit:
     - {type: crusher, name: gyratory, k1_m: 0.15, k2_m: 0.35, k3: 2.3, t10_pct: 8.0}
     - {type: transfer, name: conveyors, drop_height_m: 3.0, count: 5}
     - {type: stockpile, name: stockpile, drop_height_m: 20.0}
+
+measured:             # no sieving of this illustrative mine: a SYNTHETIC set shows the back-analysis
+  synthetic: {xi: 0.05, noise_sd: 0.01, seed: 1}

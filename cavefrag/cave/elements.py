@@ -1,10 +1,13 @@
 """From a finished draw to element histories and the loading of every drawn element (DESIGN §7, §9).
 
-Frames are read one at a time (``frames/frame_<step>.bin``) into the streaming
-:class:`~cavefrag.cave.histories.HistoryAccumulator`; each frame's month is the sector clock before
-that step's extraction (:meth:`DrawLog.sector_month_before`). The loading of a drawn element is its
-own path: the air-gap fall at the month it entered the sector (eq. 5), ∫σ dΓ and Γ for the shear
-energy (eq. 6), its maximum octahedral (mean) stress for Hardin, and the void ratio of the bulk.
+The stress of an element is its ``stress/atom`` over its share of the bulk volume V_i/φ, with φ the
+solid fraction *measured* in the settled column (the DEM packs looser than the mine's bulk porosity
+says; using the configured φ would overstate stresses by their ratio). Frames are read one at a time
+(``frames/frame_<step>.bin``) into the streaming :class:`~cavefrag.cave.histories.HistoryAccumulator`;
+each frame's month is the sector clock before that step's extraction
+(:meth:`DrawLog.sector_month_before`). The loading of a drawn element is its own path: the air-gap fall
+at the month it entered the sector (eq. 5), ∫σ dΓ and Γ for the shear energy (eq. 6), its maximum
+octahedral (mean) stress for Hardin, and the void ratio of the bulk.
 """
 
 from __future__ import annotations
@@ -43,6 +46,19 @@ def frame_sample(path: Path, log: DrawLog) -> tuple[int, Sample]:
     )
 
 
+def measured_solid_fraction(sample: Sample, setup: CaveSetup) -> float:
+    """Solid fraction of the settled column: element volume in a slab from 4 radii above the apex
+    pillars to 4 radii below the top, over the slab's volume (sphere centres in the slab)."""
+    g, margin = setup.geometry, 4.0 * setup.radius_large_m
+    low, high = g.drawbell_depth_m + margin, g.top_m - margin
+    if high - low < 2.0 * margin:
+        raise ValueError(f"the column ({g.column_height_m} m) is too short to measure its solid fraction")
+    z = sample.positions_m[:, 2]
+    inside = (z >= low) & (z < high)
+    volume = 4.0 / 3.0 * np.pi * np.sum(sample.radius_m[inside] ** 3)
+    return float(volume / (g.footprint_m2 * (high - low)))
+
+
 def build_histories(
     setup: CaveSetup,
     workdir: str | Path,
@@ -61,15 +77,21 @@ def build_histories(
     box = None
     steps = []
     periodic = (setup.boundary == "periodic",) * 2 + (False,)
-    attrs = {"timestep_s": setup.timestep_s, "element_radius_m": setup.element_radius_m}
     accumulator = None
     try:
         for path in paths:
             step, sample = frame_sample(path, log)
             if accumulator is None:
                 box = read_dump_file(path, FRAME_COLUMNS)[0].box_m
+                solid_fraction = measured_solid_fraction(sample, setup)
+                attrs = {
+                    "timestep_s": setup.timestep_s,
+                    "element_radius_m": setup.element_radius_m,
+                    "configured_solid_fraction": setup.solid_fraction,
+                    "solid_fraction_source": "measured in the settled column (cave.elements)",
+                }
                 accumulator = HistoryAccumulator(
-                    histories_path, box[:, 0], box[:, 1], periodic, setup.solid_fraction, thresholds,
+                    histories_path, box[:, 0], box[:, 1], periodic, solid_fraction, thresholds,
                     n_neighbours, attrs=attrs, config_hash=config_hash,
                 )
             accumulator.add(sample)

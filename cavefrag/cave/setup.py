@@ -199,6 +199,14 @@ class CaveSetup:
                 f"element ({2.0 * self.radius_large_m:.3g} m across)"
             )
 
+    def section_geometry(self) -> dict[str, float]:
+        """What the section charts draw: the drawpoint grid, the DEM's drawbell and the element size."""
+        return {
+            **dataclasses.asdict(self.geometry),
+            "pillar_margin_m": self.radius_large_m,
+            "element_radius_m": self.element_radius_m,
+        }
+
     @property
     def total_rate_kg_per_month(self) -> float:
         return float(sum(self.rates_kg_per_month))

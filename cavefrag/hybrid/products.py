@@ -114,8 +114,12 @@ def cave_products(
     feed = np.broadcast_to(np.asarray(primary, dtype=float), (n_elements, grid.n))
     impact_energy, shear_energy = specific_energies(loading, material)
     convention = material.ore.appearance.low_energy
-    impact = impact_breakage(grid, feed, impact_energy, material.ore, convention=convention)
-    shear = impact_breakage(grid, impact, shear_energy, material.ore, convention=convention)
+    impact = _unbroken_where_no_energy(
+        impact_energy, feed, impact_breakage(grid, feed, impact_energy, material.ore, convention=convention)
+    )
+    shear = _unbroken_where_no_energy(
+        shear_energy, impact, impact_breakage(grid, impact, shear_energy, material.ore, convention=convention)
+    )
     compressed = compression_breakage(
         grid,
         shear,
@@ -125,6 +129,13 @@ def cave_products(
         material.fractal_dimension,
     )
     return dict(zip(CAVE_STAGES, (impact, shear, compressed), strict=True))
+
+
+def _unbroken_where_no_energy(
+    energy: NDArray[np.float64], feed: NDArray[np.float64], product: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """The feed itself (bit for bit) for elements that received no energy (no air gap, no shear)."""
+    return np.where(np.asarray(energy)[:, None] == 0.0, feed, product)
 
 
 def mass_weighted_mean(retained: ArrayLike, masses_kg: ArrayLike) -> NDArray[np.float64]:

@@ -20,6 +20,8 @@ from numpy.typing import ArrayLike, NDArray
 from cavefrag.comminution.psd import SizeGrid
 from cavefrag.hybrid.products import CaveMaterial, ElementLoading, cave_products
 
+ELEMENT_MASS_TOLERANCE = 1e-12
+"""Largest |Σ retained − 1| of one element's product (mass conservation per element)."""
 CHUNK = 2048
 """Elements per chunk of the product computation (memory ≈ 5 n² × 8 bytes per element)."""
 
@@ -99,6 +101,9 @@ def window_products(
         rows = slice(start, start + CHUNK)
         products = cave_products(grid, primary, _chunk(loading, rows), material)
         for stage, product in products.items():
+            error = np.abs(product.sum(axis=1) - 1.0).max(initial=0.0)
+            if not error <= ELEMENT_MASS_TOLERANCE:
+                raise ValueError(f"{stage}: an element's product loses mass (|Σ − 1| = {error:.3g})")
             target = sums.setdefault(stage, np.zeros((n_groups, grid.n)))
             np.add.at(target, groups[rows], product * masses[rows, None])
     mass = np.bincount(groups, weights=masses, minlength=n_groups).astype(float)

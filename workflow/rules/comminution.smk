@@ -1,4 +1,4 @@
-# Comminution chain: primary PSD -> cave stages -> handling circuit -> SAG feed.
+# Comminution chain: primary PSD (-> cave stages, cave.smk) -> handling circuit per window -> SAG feed.
 # Each rule's params are exactly the config values its script reads.
 
 
@@ -19,42 +19,19 @@ rule primary_psd:
         "../scripts/primary_psd.py"
 
 
-rule cave_nominal:
-    input:
-        primary=psd_csv("primary"),
-    output:
-        impact=psd_csv("cave_impact"),
-        shear=psd_csv("cave_shear"),
-        drawpoint=psd_csv("drawpoint"),
-        energies=f"{RESULTS}/cave_energies.json",
-    params:
-        mine={k: config["mine"][k] for k in ("rock_density_kg_m3", "bulk_porosity")},
-        ore=config["ore"],
-        cave=config["cave"],
-    log:
-        f"{LOGS}/cave_nominal.log",
-    benchmark:
-        f"{RESULTS}/benchmarks/cave_nominal.tsv"
-    threads: 1
-    conda:
-        "../envs/cavefrag.yaml"
-    script:
-        "../scripts/cave_nominal.py"
-
-
 rule circuit:
     input:
-        drawpoint=psd_csv("drawpoint"),
+        drawpoint=psd_csv("drawpoint", "{window}"),
     output:
-        stages=[psd_csv(stage) for stage in CIRCUIT_STAGES],
-        sag_feed=psd_csv("sag_feed"),
+        stages=[psd_csv(stage, "{window}") for stage in CIRCUIT_STAGES],
+        sag_feed=psd_csv(SAG_FEED_STAGE, "{window}"),
     params:
         ore=without("ore", "hardin"),
         devices=config["circuit"]["devices"],
     log:
-        f"{LOGS}/circuit.log",
+        f"{LOGS}/circuit_{{window}}.log",
     benchmark:
-        f"{RESULTS}/benchmarks/circuit.tsv"
+        f"{RESULTS}/benchmarks/circuit_{{window}}.tsv"
     threads: 1
     conda:
         "../envs/cavefrag.yaml"

@@ -1,7 +1,9 @@
 # Config validation and the names and paths every rule shares.
-from cavefrag.config import validate_workflow_config
-from cavefrag.config_checks import PRIMARY_STAGE
+from cavefrag.cave.setup import CaveSetup, draw_params, settle_params
+from cavefrag.config import config_hash, validate_workflow_config
+from cavefrag.config_checks import PRIMARY_STAGE, SAG_FEED_STAGE
 from cavefrag.hybrid.products import CAVE_STAGES
+from cavefrag.hybrid.windows import reporting_windows
 
 # The given --configfile(s) re-read strictly (UTF-8, no duplicate keys), validated with the same
 # one-line messages as cavefrag.config.load_config (overlay `base:` chains and --config overrides
@@ -13,11 +15,26 @@ RESULTS = f"results/{MINE}"  # a mine's outputs; the name comes from its own con
 LOGS = f"logs/{MINE}"
 SHEAR_RESULTS = f"{RESULTS}/shear_cell"  # this mine's studies; the DEM runs are shared by hash
 CIRCUIT_STAGES = [device["name"] for device in config["circuit"]["devices"]]
-STAGES = [PRIMARY_STAGE, *CAVE_STAGES, *CIRCUIT_STAGES]
+WINDOWS = [w.label for w in reporting_windows(config["mine"]["report_months"])]
+DEM_CAVE = config["cave"]["loading"] == "dem"
+MEASURED = config["measured"]
+SYNTHETIC = MEASURED.get("synthetic") if not MEASURED["drawpoint"] else None
+MEASURED_WINDOWS = list(MEASURED["drawpoint"]) or (WINDOWS if SYNTHETIC else [])
+
+wildcard_constraints:
+    window=r"[0-9]{2}(p[0-9])?-[0-9]{2}(p[0-9])?mo",
 
 
-def psd_csv(stage):
-    return f"{RESULTS}/psd/{stage}.csv"
+def psd_csv(stage, window=None):
+    """A stage's PSD CSV: primary has none; every later stage has one per reporting window."""
+    return f"{RESULTS}/psd/{stage}.csv" if window is None else f"{RESULTS}/psd/{stage}_{window}.csv"
+
+
+def measured_files():
+    """The measured drawpoint sieving per measured window: the config's files, or the synthetic set."""
+    if MEASURED["drawpoint"]:
+        return [MEASURED["drawpoint"][w] for w in MEASURED_WINDOWS]
+    return [f"{RESULTS}/measured/synthetic_drawpoint_{w}.csv" for w in MEASURED_WINDOWS]
 
 
 def without(section, *keys):
@@ -27,12 +44,16 @@ def without(section, *keys):
 
 def all_outputs():
     return [
-        *[psd_csv(stage) for stage in STAGES],
-        psd_csv("sag_feed"),
+        psd_csv(PRIMARY_STAGE),
+        *[psd_csv(stage, w) for stage in [*CAVE_STAGES, *CIRCUIT_STAGES, SAG_FEED_STAGE] for w in WINDOWS],
         f"{RESULTS}/charts/cave_to_mill.png",
+        f"{RESULTS}/charts/drawpoint_vs_time.png",
         f"{RESULTS}/summary.json",
         f"{RESULTS}/config_used.yaml",
         *SHEAR_OUTPUTS,
+        *(CAVE_OUTPUTS if DEM_CAVE else []),
+        *([f"{RESULTS}/xi_backanalysis.json", f"{RESULTS}/charts/xi_backanalysis.png"]
+          if DEM_CAVE and MEASURED_WINDOWS else []),
     ]
 
 
@@ -41,4 +62,10 @@ SHEAR_OUTPUTS = [
     f"{SHEAR_RESULTS}/xi_b.json",
     f"{SHEAR_RESULTS}/attrition_vs_strain.png",
     f"{SHEAR_RESULTS}/stress_study.png",
+]
+CAVE_OUTPUTS = [
+    f"{RESULTS}/charts/section_shear_strain.png",
+    f"{RESULTS}/charts/section_octahedral_stress.png",
+    f"{RESULTS}/vtu/elements_end_of_draw.vtu",
+    f"{RESULTS}/cave/drawn_elements.csv",
 ]

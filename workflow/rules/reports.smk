@@ -3,7 +3,9 @@
 
 rule cave_to_mill:
     input:
-        stages=[psd_csv(stage) for stage in STAGES],
+        primary=psd_csv(PRIMARY_STAGE),
+        stages=[psd_csv(stage, w) for w in WINDOWS for stage in [*CAVE_STAGES, *CIRCUIT_STAGES, SAG_FEED_STAGE]],
+        measured_sag_feed=MEASURED["sag_feed_csv"] or [],
     output:
         chart=report(
             f"{RESULTS}/charts/cave_to_mill.png",
@@ -12,7 +14,10 @@ rule cave_to_mill:
         ),
         summary=f"{RESULTS}/summary.json",
     params:
-        stages=STAGES,
+        windows=WINDOWS,
+        stages=[*CAVE_STAGES, *CIRCUIT_STAGES, SAG_FEED_STAGE],
+        oversize_m=config["cave"]["oversize_m"],
+        loading=config["cave"]["loading"],
         description=config["mine"].get("description", config["mine"]["name"]),
     log:
         f"{LOGS}/cave_to_mill.log",

@@ -300,7 +300,7 @@ properties:
             description: "per-drawpoint multiples of mine.draw_rate_t_per_day, x fastest (null = all 1: uniform, interactive draw) (-)"
           event_steps: {type: integer, minimum: 10, maximum: 1000000, default: 400, description: "DEM steps between extraction events: sets the (accelerated) draw speed (-)"}
           extraction_height_m: {type: [number, "null"], exclusiveMinimum: 0, maximum: 30, default: null, description: "height of the extraction zone above each opening; elements whose centres are in it are drawn at an event (m); null = 1.5 element diameters"}
-          sample_every_events: {type: integer, minimum: 1, maximum: 100000, default: 10, description: "element states are sampled every this many events (-)"}
+          sample_every_events: {type: integer, minimum: 1, maximum: 100000, default: 1, description: "element states are sampled every this many events (-); an element drawn between samples loses the strain of its last stretch, which is where it shears most"}
       dem:
         type: object
         additionalProperties: false
@@ -418,6 +418,47 @@ properties:
         enum: [kn_r2, kn_r]
         default: kn_r2
         description: "E_i in law (3): K_n R² (J, default) or K_n R (the paper literally, N)"
+
+  measured:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: >
+      measured PSDs for the back-analysis of ξ (paper §4.1, Fig. 6): CSV files with columns size_m
+      (sieve size, m) and passing (cumulative fraction finer), see workflow/schemas/measured_psd.schema.yaml
+    properties:
+      drawpoint:
+        type: object
+        default: {}
+        description: "measured sector drawpoint PSD per reporting window, e.g. {00-06mo: path.csv, 06-12mo: path.csv}"
+        propertyNames: {pattern: "^[0-9]{2}(p[0-9])?-[0-9]{2}(p[0-9])?mo$"}
+        additionalProperties: {type: string, minLength: 1, maxLength: 500}
+      sag_feed_csv: {type: [string, "null"], default: null, maxLength: 500, description: "measured SAG-feed PSD of the last window (CSV), drawn dotted on cave_to_mill.png"}
+      synthetic:
+        type: object
+        additionalProperties: false
+        required: [xi]
+        description: >
+          when no measured drawpoint file is given: a SYNTHETIC measured set made by the workflow from
+          this ξ plus Gaussian noise, to show that the back-analysis recovers it (labelled synthetic)
+        properties:
+          xi: {$ref: "#/$defs/fraction", description: "ξ that generates the synthetic sieving (-)"}
+          noise_sd: {type: number, minimum: 0, maximum: 0.2, default: 0.01, description: "standard deviation of the noise on passing (fraction, -)"}
+          seed: {type: integer, minimum: 0, maximum: 1000000000, default: 1, description: "random seed of the noise (-)"}
+          sieves_m:
+            type: array
+            minItems: 3
+            maxItems: 100
+            items: {type: number, exclusiveMinimum: 0, maximum: 100}
+            default: [2.0, 1.5, 1.0, 0.75, 0.5, 0.3, 0.2, 0.1, 0.05, 0.02]
+            description: "sieve sizes of the synthetic sieving (m)"
+      xi_bounds:
+        type: array
+        minItems: 2
+        maxItems: 2
+        items: {$ref: "#/$defs/fraction"}
+        default: [1.0e-4, 1.0]
+        description: "search bounds of the back-analysed ξ (-)"
 
   numerics:
     type: object

@@ -1,4 +1,4 @@
-"""Cave stages driven by the config's nominal (PLACEHOLDER) loading: impact -> shear -> compression."""
+"""`cave.loading: nominal` quick look: one nominal path for all ore (not the hybrid method), every window."""
 
 from cavefrag.comminution.compression import predicted_relative_breakage, relative_breakage
 from cavefrag.comminution.energy import kwh_per_t_from_j_per_kg
@@ -17,10 +17,13 @@ cfg = {"mine": snakemake.params.mine, "ore": snakemake.params.ore, "cave": snake
 grid, primary = read_psd_csv(snakemake.input.primary)
 material = CaveMaterial.from_config(cfg)
 loading = nominal_loading(cfg["cave"])
-log.warning("cave loading is the config's nominal PLACEHOLDER path, not DEM element histories")
+log.warning("cave.loading = nominal: one quick-look path for all ore, not DEM element histories")
 products = cave_products(grid, primary, loading, material)
-for stage in CAVE_STAGES:
-    write_psd_csv(snakemake.output[stage.removeprefix("cave_")], grid, products[stage][0])
+contrast = cave_products(grid, primary, loading, CaveMaterial.from_config(cfg, xi=1.0))
+for label in snakemake.params.windows:
+    for stage in CAVE_STAGES:
+        write_psd_csv(snakemake.output[f"{stage}_{label}"], grid, products[stage][0])
+    write_psd_csv(snakemake.output[f"xi1_{label}"], grid, contrast["drawpoint"][0])
 
 impact_j_kg, shear_j_kg = (float(e[0]) for e in specific_energies(loading, material))
 predicted_br = float(
@@ -37,7 +40,7 @@ if achieved_br < predicted_br - 1e-9:
 write_json(
     snakemake.output.energies,
     {
-        "source": "nominal placeholder (config cave.nominal)",
+        "source": "nominal quick look (config cave.nominal), the same for every window",
         "impact_specific_energy_j_per_kg": impact_j_kg,
         "impact_specific_energy_kwh_per_t": float(kwh_per_t_from_j_per_kg(impact_j_kg)),
         "shear_specific_energy_j_per_kg": shear_j_kg,

@@ -1,0 +1,118 @@
+"""The hybrid prediction of a drawn sector (paper §4.1): every drawn element's own product, blended into
+drawpoint PSDs per reporting window, per drawpoint and for the whole sector.
+
+Inputs are the DEM's draw log and element histories (never re-run for a change of ξ, ore or air
+gap) and the mine's primary PSD. ``DrawnSector.predict(material)`` is what the workflow charts and
+what the back-analysis of ξ calls repeatedly.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+from numpy.typing import NDArray
+
+from cavefrag.cave.draw_log import DrawLog
+from cavefrag.cave.elements import drawn_loading
+from cavefrag.cave.histories import read_element_table
+from cavefrag.comminution.psd import SizeGrid
+from cavefrag.config_checks import void_ratio_from_porosity
+from cavefrag.hybrid.products import CAVE_STAGES, CaveMaterial
+from cavefrag.hybrid.windows import Window, element_loading, reporting_windows, window_index, window_products
+
+MASS_TOLERANCE = 1e-12
+"""Largest |Σ retained − 1| of a window's blended PSD (mass conservation per window)."""
+
+
+@dataclass(frozen=True)
+class SectorPrediction:
+    """PSDs (retained fractions) per stage: ``sector[stage]`` is (windows, n), ``drawpoints[stage]`` is
+    (windows, drawpoints, n) (NaN rows where a drawpoint drew nothing in a window)."""
+
+    windows: tuple[Window, ...]
+    sector: dict[str, NDArray[np.float64]]
+    drawpoints: dict[str, NDArray[np.float64]]
+    window_mass_kg: NDArray[np.float64]
+    drawpoint_mass_kg: NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class DrawnSector:
+    """The drawn elements of one DEM draw with their loadings, ready for any material (ξ, ore)."""
+
+    grid: SizeGrid
+    primary: NDArray[np.float64]
+    drawn: pd.DataFrame
+    windows: tuple[Window, ...]
+    n_drawpoints: int
+    void_ratio: float
+
+    @classmethod
+    def from_files(
+        cls,
+        histories_path: str | Path,
+        draw_log_csv: str | Path,
+        grid: SizeGrid,
+        primary: NDArray[np.float64],
+        mine: Mapping[str, Any],
+        cave: Mapping[str, Any],
+    ) -> DrawnSector:
+        """Join the draw log with the element table; each element's fall height from the air gap."""
+        table = read_element_table(histories_path)
+        log_table = pd.read_csv(draw_log_csv)
+        log = DrawLog(log_table, rates_kg_per_month=(1.0,))
+        drawn = drawn_loading(log, table, cave["air_gap_m"], cave.get("air_gap_table"))
+        windows = tuple(reporting_windows(mine["report_months"]))
+        drawn["window"] = window_index(drawn["month"].to_numpy(), windows)
+        outside = drawn[drawn["window"] < 0]
+        if len(outside):
+            raise ValueError(
+                f"{len(outside)} drawn elements have draw months outside the reporting windows "
+                f"(e.g. {outside['month'].iloc[0]:.4g}); the draw and mine.report_months disagree"
+            )
+        n_drawpoints = int(drawn["drawpoint"].max()) + 1 if len(drawn) else 0
+        return cls(grid, primary, drawn, windows, n_drawpoints, void_ratio_from_porosity(mine["bulk_porosity"]))
+
+    def predict(self, material: CaveMaterial) -> SectorPrediction:
+        """Per-stage PSDs per window and drawpoint (mass-weighted over the elements drawn there)."""
+        n_w, n_dp = len(self.windows), self.n_drawpoints
+        groups = self.drawn["window"].to_numpy() * n_dp + self.drawn["drawpoint"].to_numpy()
+        masses = self.drawn["mass_kg"].to_numpy(float)
+        result = window_products(
+            self.grid,
+            self.primary,
+            element_loading(self.drawn, self.void_ratio),
+            material,
+            masses,
+            groups,
+            n_w * n_dp,
+        )
+        mass = result.pop("mass_kg").reshape(n_w, n_dp)
+        drawpoints = {stage: result[stage].reshape(n_w, n_dp, self.grid.n) for stage in CAVE_STAGES}
+        window_mass = mass.sum(axis=1)
+        sector = {
+            stage: np.einsum("wk,wkn->wn", mass, np.nan_to_num(drawpoints[stage])) / window_mass[:, None]
+            for stage in CAVE_STAGES
+        }
+        for stage, psds in sector.items():
+            error = np.abs(psds.sum(axis=1) - 1.0).max(initial=0.0)
+            if not error <= MASS_TOLERANCE:
+                raise ValueError(f"{stage}: window PSDs do not sum to 1 (error {error:.3g})")
+        return SectorPrediction(self.windows, sector, drawpoints, window_mass, mass)
+
+
+def drawn_mass_check(drawn: pd.DataFrame, draw_log_total_kg: float) -> dict[str, float]:
+    """Mass drawn = Σ element masses = Σ over windows (relative differences)."""
+    by_window = drawn.groupby("window")["mass_kg"].sum().sum()
+    total = float(drawn["mass_kg"].sum())
+    return {
+        "drawn_kg": total,
+        "windows_kg": float(by_window),
+        "relative_difference_log_vs_elements": abs(total - draw_log_total_kg) / total,
+        "relative_difference_windows_vs_elements": abs(float(by_window) - total) / total,
+    }

@@ -1,0 +1,240 @@
+"""A tiny real cave draw in LIGGGHTS (one drawpoint, 40 m of caved column, one month): the scene,
+the draw log, the element histories and the hybrid chain on top of them."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import re
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from cavefrag.cave.draw_log import DrawLog, write_draw_log
+from cavefrag.cave.elements import build_histories, frame_sample, inertial_numbers, measured_solid_fraction
+from cavefrag.cave.histories import iter_samples
+from cavefrag.cave.runs import run_draw, run_settle
+from cavefrag.cave.setup import CaveSetup, draw_params, settle_params
+from cavefrag.cave.stress import element_stress_pa
+from cavefrag.cave.zones import ZoneThresholds
+from cavefrag.comminution import psd
+from cavefrag.config import load_config
+from cavefrag.constants import STANDARD_GRAVITY_M_S2
+from cavefrag.hybrid.backanalysis import fit_xi, synthetic_measured
+from cavefrag.hybrid.prediction import DrawnSector
+from cavefrag.hybrid.products import CaveMaterial, cave_products
+from cavefrag.hybrid.windows import element_loading
+
+pytestmark = pytest.mark.liggghts
+REPO = Path(__file__).resolve().parents[2]
+
+
+def tiny_config(boundary: str = "periodic") -> dict:
+    cfg = load_config(REPO / "config" / "ci.yaml")
+    cfg["cave"]["sector"].update(drawpoints_x=1, drawpoints_y=1, column_height_m=40.0, boundary=boundary)
+    cfg["cave"]["dem"].update(settle_s=20.0)
+    cfg["mine"]["report_months"] = [0.5, 1.0]
+    return cfg
+
+
+def setup_of(cfg: dict) -> CaveSetup:
+    return CaveSetup.from_config(settle_params(cfg), draw_params(cfg))
+
+
+@pytest.fixture(scope="module")
+def draw(tmp_path_factory: pytest.TempPathFactory) -> dict:
+    cfg = tiny_config()
+    setup = setup_of(cfg)
+    root = tmp_path_factory.mktemp("cave")
+    settle_dir = root / "settle"
+    settle_dir.mkdir()
+    settle = run_settle(setup, settle_dir, root / "settle.log")
+    draw_dir = root / "draw"
+    draw_dir.mkdir()
+    summary = run_draw(setup, settle_dir, draw_dir, root / "draw.log")
+    zones = cfg["cave"]["zones"]
+    thresholds = ZoneThresholds(zones["shear_rate_per_month"], zones["speed_m_per_month"])
+    log, table, steps = build_histories(setup, draw_dir, root / "histories.h5", thresholds, 12, "test")
+    write_draw_log(root / "draw_log.csv", log)
+    return {
+        "cfg": cfg, "setup": setup, "settle": settle, "summary": summary, "log": log, "table": table,
+        "steps": steps, "root": root, "draw_dir": draw_dir, "thresholds": thresholds,
+    }  # fmt: skip
+
+
+def test_every_drawn_element_appears_once_in_the_log_and_in_the_histories(draw: dict) -> None:
+    ids = draw["log"].table["id"].to_numpy()
+    assert len(ids) > 100
+    assert len(np.unique(ids)) == len(ids)
+    sampled = set(draw["table"]["id"].tolist())
+    assert set(ids.tolist()) <= sampled
+
+
+def test_no_element_is_lost_between_samples(draw: dict) -> None:
+    """An element missing from a sample must be in the draw log (drawn before that sample)."""
+    log = draw["log"].table
+    previous = None
+    for step, (_, sample) in zip(draw["steps"], iter_samples(draw["root"] / "histories.h5"), strict=True):
+        ids = set(sample["id"].tolist())
+        if previous is not None:
+            gone = previous[1] - ids
+            drawn_between = set(log.loc[(log.step >= previous[0]) & (log.step < step), "id"].tolist())
+            assert gone == drawn_between
+        previous = (step, ids)
+    deck = (draw["draw_dir"] / "draw.in").read_text()
+    assert re.search(r"^thermo_modify lost error", deck, re.M)
+
+
+def test_mass_drawn_is_the_sum_of_the_drawn_elements_and_of_the_windows(draw: dict) -> None:
+    total = draw["log"].total_kg
+    assert draw["summary"]["drawn_kg_liggghts"] == pytest.approx(total, rel=1e-9)
+    grid = psd.grid_from_config(draw["cfg"]["size_classes"])
+    primary = psd.primary_from_config(draw["cfg"]["primary_psd"], grid)
+    sector = DrawnSector.from_files(
+        draw["root"] / "histories.h5", draw["root"] / "draw_log.csv", grid, primary,
+        draw["cfg"]["mine"], draw["cfg"]["cave"],
+    )  # fmt: skip
+    prediction = sector.predict(CaveMaterial.from_config(draw["cfg"]))
+    assert prediction.window_mass_kg.sum() == pytest.approx(total, rel=1e-12)
+    assert np.all(prediction.window_mass_kg > 0.0)
+    # mass is the clock: the draw stopped at the last report month of the drawpoint's own clock
+    months = draw["log"].table["month"]
+    assert months.max() < 1.0 <= draw["summary"]["slowest_month"]
+    assert total / draw["setup"].rates_kg_per_month[0] == pytest.approx(1.0, abs=0.1)
+
+
+@pytest.fixture(scope="module")
+def isolated(tmp_path_factory: pytest.TempPathFactory) -> dict:
+    """Isolated draw: one drawpoint in a 30 m × 30 m walled sector, so its corners stay stagnant."""
+    cfg = tiny_config("walls")
+    cfg["cave"]["sector"].update(spacing_x_m=30.0, spacing_y_m=30.0)
+    cfg["mine"]["report_months"] = [1.0]
+    cfg["cave"]["dem"]["settle_s"] = 30.0
+    setup = setup_of(cfg)
+    root = tmp_path_factory.mktemp("isolated")
+    settle = run_settle(setup, root, root / "settle.log")
+    run_draw(setup, root, root, root / "draw.log")
+    zones = cfg["cave"]["zones"]
+    thresholds = ZoneThresholds(zones["shear_rate_per_month"], zones["speed_m_per_month"])
+    log, table, _ = build_histories(setup, root, root / "histories.h5", thresholds, 12, "test")
+    return {"setup": setup, "settle": settle, "log": log, "table": table}
+
+
+def test_elements_drawn_from_above_the_drawpoint_sheared_more_than_stagnant_corners(isolated: dict) -> None:
+    table, setup = isolated["table"], isolated["setup"]
+    drawn = np.isin(table["id"], isolated["log"].table["id"])
+    last, g = table["last_position_m"], setup.geometry
+    r = np.hypot(last[:, 0] - 0.5 * g.length_x_m, last[:, 1] - 0.5 * g.length_y_m)
+    corner = (~drawn) & (last[:, 2] < g.drawbell_depth_m + 6.0 * setup.element_radius_m) & (r > 15.0)
+    assert corner.sum() >= 5 and drawn.sum() >= 100
+    gamma_drawn, gamma_corner = np.median(table["gamma"][drawn]), np.median(table["gamma"][corner])
+    # measured: 3.2 against 1.7 (40 m of column over a 30 m × 30 m footprint, one month drawn)
+    assert gamma_drawn > 1.5 * gamma_corner, (gamma_drawn, gamma_corner)
+    assert np.median(table["months_stagnant"][corner]) > np.median(table["months_stagnant"][drawn])
+
+
+def test_walls_carry_part_of_the_weight_and_the_base_the_rest(isolated: dict) -> None:
+    settle = isolated["settle"]
+    assert 0.02 < settle["wall_share"] < 0.6
+    corrected = settle["overburden_pa"] * (1.0 - settle["wall_share"])
+    assert settle["base_stress_pa"] == pytest.approx(corrected, rel=0.2)
+    assert settle["force_balance_error"] < 0.05
+
+
+def test_settled_base_stress_carries_the_overburden(draw: dict) -> None:
+    """Periodic sector: no walls, so the floor carries the whole weight (no arching)."""
+    settle = draw["settle"]
+    assert settle["wall_force_n"] == 0.0
+    assert settle["base_stress_pa"] == pytest.approx(settle["overburden_pa"], rel=0.2)
+    assert settle["base_stress_pa"] == pytest.approx(settle["overburden_pa"], rel=0.05)
+    assert settle["kinetic_energy_ratio"] < 1e-6
+
+
+def test_stress_atom_in_the_column_matches_the_weight_above(draw: dict) -> None:
+    """σ_zz from stress/atom ÷ (V/φ) at mid-column against the weight of the elements above per area."""
+    first = next(iter(iter_samples(draw["root"] / "histories.h5")))[1]
+    frame_path = sorted((draw["draw_dir"] / "frames").glob("frame_*.bin"), key=lambda p: int(p.stem[6:]))[0]
+    _, sample = frame_sample(frame_path, DrawLog(pd.DataFrame({"step": [], "mass_kg": []}), (1.0,)))
+    setup = draw["setup"]
+    g = setup.geometry
+    z = sample.positions_m[:, 2]
+    level = g.drawbell_depth_m + 0.5 * g.column_height_m
+    slab = np.abs(z - level) < 2.0 * setup.element_radius_m
+    phi = measured_solid_fraction(sample, setup)
+    assert 0.45 < phi < 0.65
+    sigma = element_stress_pa(sample.stress_volume_pa_m3[slab], sample.radius_m[slab], phi)
+    overburden = sample.mass_kg[z > level].sum() * STANDARD_GRAVITY_M_S2 / g.footprint_m2
+    assert len(first["id"]) == len(sample.ids)
+    assert float(sigma[:, 2].mean()) == pytest.approx(overburden, rel=0.2)
+
+
+def test_draw_is_reported_with_speed_and_inertial_number(draw: dict) -> None:
+    path = draw["root"] / "histories.h5"
+    inertial = inertial_numbers(path, draw["steps"], draw["setup"], draw["thresholds"])
+    assert inertial["n"] > 0 and math.isfinite(inertial["median"])
+    fractions = {k: draw["setup"].timestep_s / v for k, v in draw["setup"].time_limits_s().items()}
+    assert fractions["linear contact time"] == pytest.approx(0.05)
+    assert draw["summary"]["atom_steps_per_s"] > 0
+
+
+# --- the hybrid chain on the real histories -------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def sector(draw: dict) -> tuple[DrawnSector, psd.SizeGrid, dict]:
+    cfg = draw["cfg"]
+    grid = psd.grid_from_config(cfg["size_classes"])
+    primary = psd.primary_from_config(cfg["primary_psd"], grid)
+    built = DrawnSector.from_files(
+        draw["root"] / "histories.h5", draw["root"] / "draw_log.csv", grid, primary, cfg["mine"], cfg["cave"]
+    )
+    return built, grid, cfg
+
+
+def test_no_air_gap_removes_the_impact_stage_exactly(sector: tuple) -> None:
+    built, grid, cfg = sector
+    material = CaveMaterial.from_config(cfg)
+    no_gap = built.drawn.assign(fall_height_m=0.0)
+    loading = element_loading(no_gap, built.void_ratio)
+    products = cave_products(grid, built.primary, loading, material)
+    np.testing.assert_array_equal(
+        products["cave_impact"], np.broadcast_to(built.primary, products["cave_impact"].shape)
+    )
+    windows = dataclasses.replace(built, drawn=no_gap).predict(material)
+    np.testing.assert_allclose(
+        windows.sector["cave_impact"], np.broadcast_to(built.primary, (2, grid.n)), atol=1e-15
+    )
+    with_gap = built.predict(material)
+    assert np.abs(with_gap.sector["cave_impact"] - windows.sector["cave_impact"]).max() > 1e-3
+
+
+def test_full_shear_efficiency_is_finer_and_mass_is_conserved(sector: tuple) -> None:
+    """40 m of column carries ~0.3 MPa: ξ = 1 breaks visibly more than 0.05 (the default mine's 200 m
+    column gives 6-month P50s of 0.30 m against 0.06 m)."""
+    built, grid, cfg = sector
+    low = built.predict(CaveMaterial.from_config(cfg, xi=0.05))
+    high = built.predict(CaveMaterial.from_config(cfg, xi=1.0))
+    for k in range(len(built.windows)):
+        p50_low = psd.size_at_passing(grid, low.sector["drawpoint"][k], 0.5)
+        p50_high = psd.size_at_passing(grid, high.sector["drawpoint"][k], 0.5)
+        assert p50_high < 0.9 * p50_low, (p50_low, p50_high)
+        for prediction in (low, high):
+            for stage, psds in prediction.sector.items():
+                assert abs(psds[k].sum() - 1.0) < 1e-12, stage
+
+
+def test_back_analysis_recovers_the_generating_xi_of_a_synthetic_set(sector: tuple) -> None:
+    built, grid, cfg = sector
+    sieves = np.array([2.0, 1.5, 1.0, 0.75, 0.5, 0.3, 0.2, 0.1, 0.05, 0.02])
+
+    def predict(xi: float) -> np.ndarray:
+        return psd.passing(built.predict(CaveMaterial.from_config(cfg, xi=xi)).sector["drawpoint"])
+
+    truth = built.predict(CaveMaterial.from_config(cfg, xi=0.05)).sector["drawpoint"]
+    measured = [synthetic_measured(psd.passing_at(grid, truth[k], sieves), sieves, 0.01, k) for k in range(2)]
+    fit = fit_xi(predict, measured, grid.upper_m)
+    assert fit.identifiable
+    assert fit.interval_low <= 0.05 <= fit.interval_high
+    assert fit.interval_high / fit.interval_low < 3.0

@@ -1,0 +1,245 @@
+# The cave as a comminution device (paper §4): sector DEM (settle -> draw -> element histories), shared
+# by every mine with the same DEM values (keyed by hash), then each mine's hybrid stages per window.
+import dataclasses
+
+CAVE_SETTLE = settle_params(config)  # exactly what the settle reads
+CAVE_DRAW = draw_params(config)  # what the draw reads besides
+CAVE_ZONES = dict(config["cave"]["zones"])
+SETTLE_HASH = config_hash(CAVE_SETTLE)
+DRAW_HASH = config_hash({"settle": CAVE_SETTLE, "draw": CAVE_DRAW})
+HISTORIES_HASH = config_hash({"draw": DRAW_HASH, "zones": CAVE_ZONES})
+CAVE_RANKS = config["cave"]["dem"]["ranks"]
+SETTLE_DIR = f"results/cave/settle_{SETTLE_HASH}"
+DRAW_DIR = f"{SETTLE_DIR}/draw_{DRAW_HASH}"
+HISTORIES_DIR = f"{DRAW_DIR}/histories_{HISTORIES_HASH}"
+CAVE_LOGS = f"logs/cave/settle_{SETTLE_HASH}"
+HYBRID_PARAMS = {
+    "mine": {k: config["mine"][k] for k in ("name", "rock_density_kg_m3", "bulk_porosity", "report_months")},
+    "ore": config["ore"],
+    "cave": {k: config["cave"][k] for k in ("shear_efficiency_xi", "air_gap_m", "air_gap_table", "nominal")},
+}
+XI_FROM_SHEAR_CELL = config["cave"]["shear_efficiency_xi"] == "from_shear_cell"
+
+
+def hybrid_outputs():
+    return {
+        **{f"{stage}_{w}": psd_csv(stage, w) for stage in CAVE_STAGES for w in WINDOWS},
+        **{f"xi1_{w}": psd_csv("drawpoint_xi1", w) for w in WINDOWS},
+    }
+
+
+def xi_b_input(wildcards):
+    return {"xi_b": f"{SHEAR_RESULTS}/xi_b.json"} if XI_FROM_SHEAR_CELL else {}
+
+
+if DEM_CAVE:
+
+    rule cave_settle:
+        output:
+            restart=f"{SETTLE_DIR}/settled.restart",
+            summary=f"{SETTLE_DIR}/settle.json",
+        params:
+            settle=CAVE_SETTLE,
+            config_hash=SETTLE_HASH,
+        log:
+            f"{CAVE_LOGS}/settle.log",
+        benchmark:
+            f"results/cave/benchmarks/settle_{SETTLE_HASH}.tsv"
+        threads: CAVE_RANKS
+        conda:
+            "../envs/cavefrag.yaml"
+        script:
+            "../scripts/cave_settle.py"
+
+    rule cave_draw:
+        input:
+            restart=f"{SETTLE_DIR}/settled.restart",
+            settle=f"{SETTLE_DIR}/settle.json",
+        output:
+            summary=f"{DRAW_DIR}/draw.json",
+            frames=directory(f"{DRAW_DIR}/frames"),
+            drawn=directory(f"{DRAW_DIR}/drawn"),
+        params:
+            settle=CAVE_SETTLE,
+            draw=CAVE_DRAW,
+            config_hash=DRAW_HASH,
+        log:
+            f"{CAVE_LOGS}/draw_{DRAW_HASH}.log",
+        benchmark:
+            f"results/cave/benchmarks/draw_{DRAW_HASH}.tsv"
+        threads: CAVE_RANKS
+        conda:
+            "../envs/cavefrag.yaml"
+        script:
+            "../scripts/cave_draw.py"
+
+    rule cave_histories:
+        input:
+            draw=f"{DRAW_DIR}/draw.json",
+            frames=f"{DRAW_DIR}/frames",
+            drawn=f"{DRAW_DIR}/drawn",
+        output:
+            histories=f"{HISTORIES_DIR}/histories.h5",
+            draw_log=f"{HISTORIES_DIR}/draw_log.csv",
+            summary=f"{HISTORIES_DIR}/histories.json",
+        params:
+            settle=CAVE_SETTLE,
+            draw=CAVE_DRAW,
+            zones=CAVE_ZONES,
+            config_hash=HISTORIES_HASH,
+        log:
+            f"{CAVE_LOGS}/histories_{HISTORIES_HASH}.log",
+        benchmark:
+            f"results/cave/benchmarks/histories_{HISTORIES_HASH}.tsv"
+        threads: 1
+        conda:
+            "../envs/cavefrag.yaml"
+        script:
+            "../scripts/cave_histories.py"
+
+    rule cave_hybrid:
+        input:
+            unpack(xi_b_input),
+            histories=f"{HISTORIES_DIR}/histories.h5",
+            draw_log=f"{HISTORIES_DIR}/draw_log.csv",
+            primary=psd_csv(PRIMARY_STAGE),
+        output:
+            **hybrid_outputs(),
+            drawpoints=f"{RESULTS}/cave/drawpoint_psds.csv",
+            elements=f"{RESULTS}/cave/drawn_elements.csv",
+            energies=f"{RESULTS}/cave_energies.json",
+        params:
+            **HYBRID_PARAMS,
+        log:
+            f"{LOGS}/cave_hybrid.log",
+        benchmark:
+            f"{RESULTS}/benchmarks/cave_hybrid.tsv"
+        threads: 1
+        conda:
+            "../envs/cavefrag.yaml"
+        script:
+            "../scripts/cave_hybrid.py"
+
+    rule synthetic_measured:
+        input:
+            histories=f"{HISTORIES_DIR}/histories.h5",
+            draw_log=f"{HISTORIES_DIR}/draw_log.csv",
+            primary=psd_csv(PRIMARY_STAGE),
+        output:
+            **{w: f"{RESULTS}/measured/synthetic_drawpoint_{w}.csv" for w in WINDOWS},
+        params:
+            **HYBRID_PARAMS,
+            synthetic=SYNTHETIC,
+        log:
+            f"{LOGS}/synthetic_measured.log",
+        benchmark:
+            f"{RESULTS}/benchmarks/synthetic_measured.tsv"
+        threads: 1
+        conda:
+            "../envs/cavefrag.yaml"
+        script:
+            "../scripts/synthetic_measured.py"
+
+    rule xi_backanalysis:
+        input:
+            histories=f"{HISTORIES_DIR}/histories.h5",
+            draw_log=f"{HISTORIES_DIR}/draw_log.csv",
+            primary=psd_csv(PRIMARY_STAGE),
+            measured=measured_files(),
+        output:
+            fit=f"{RESULTS}/xi_backanalysis.json",
+            chart=report(
+                f"{RESULTS}/charts/xi_backanalysis.png",
+                caption="../report/xi_backanalysis.rst",
+                category="Cave",
+            ),
+        params:
+            **HYBRID_PARAMS,
+            measured_windows=MEASURED_WINDOWS,
+            bounds=MEASURED["xi_bounds"],
+            synthetic=SYNTHETIC,
+        log:
+            f"{LOGS}/xi_backanalysis.log",
+        benchmark:
+            f"{RESULTS}/benchmarks/xi_backanalysis.tsv"
+        threads: 1
+        conda:
+            "../envs/cavefrag.yaml"
+        script:
+            "../scripts/xi_backanalysis.py"
+
+    rule cave_sections:
+        input:
+            histories=f"{HISTORIES_DIR}/histories.h5",
+        output:
+            strain=report(
+                f"{RESULTS}/charts/section_shear_strain.png",
+                caption="../report/sections.rst",
+                category="Cave",
+            ),
+            stress=report(
+                f"{RESULTS}/charts/section_octahedral_stress.png",
+                caption="../report/sections.rst",
+                category="Cave",
+            ),
+            vtu=f"{RESULTS}/vtu/elements_end_of_draw.vtu",
+        params:
+            geometry=CaveSetup.from_config(CAVE_SETTLE).section_geometry(),
+            description=config["mine"].get("description", MINE),
+        log:
+            f"{LOGS}/cave_sections.log",
+        benchmark:
+            f"{RESULTS}/benchmarks/cave_sections.tsv"
+        threads: 1
+        conda:
+            "../envs/cavefrag.yaml"
+        script:
+            "../scripts/cave_sections.py"
+
+else:
+
+    rule cave_nominal:
+        input:
+            primary=psd_csv(PRIMARY_STAGE),
+        output:
+            **hybrid_outputs(),
+            energies=f"{RESULTS}/cave_energies.json",
+        params:
+            **HYBRID_PARAMS,
+            windows=WINDOWS,
+        log:
+            f"{LOGS}/cave_nominal.log",
+        benchmark:
+            f"{RESULTS}/benchmarks/cave_nominal.tsv"
+        threads: 1
+        conda:
+            "../envs/cavefrag.yaml"
+        script:
+            "../scripts/cave_nominal.py"
+
+
+rule drawpoint_vs_time:
+    input:
+        primary=psd_csv(PRIMARY_STAGE),
+        drawpoint=[psd_csv("drawpoint", w) for w in WINDOWS],
+        xi1=[psd_csv("drawpoint_xi1", w) for w in WINDOWS],
+        measured=measured_files() if DEM_CAVE else [],
+    output:
+        chart=report(
+            f"{RESULTS}/charts/drawpoint_vs_time.png",
+            caption="../report/drawpoint_vs_time.rst",
+            category="Cave",
+        ),
+    params:
+        windows=WINDOWS,
+        measured_windows=MEASURED_WINDOWS if DEM_CAVE else [],
+        description=config["mine"].get("description", MINE),
+    log:
+        f"{LOGS}/drawpoint_vs_time.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/drawpoint_vs_time.tsv"
+    threads: 1
+    conda:
+        "../envs/cavefrag.yaml"
+    script:
+        "../scripts/drawpoint_vs_time.py"

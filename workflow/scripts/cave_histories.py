@@ -1,0 +1,44 @@
+"""Element histories of a draw (HDF5, streamed frame by frame) and the draw log (CSV)."""
+
+import json
+from pathlib import Path
+
+from cavefrag.cave.draw_log import write_draw_log
+from cavefrag.cave.elements import build_histories, inertial_numbers
+from cavefrag.cave.setup import CaveSetup
+from cavefrag.cave.zones import ZoneThresholds
+from cavefrag.logsetup import log_to
+from cavefrag.tables import write_json
+
+log = log_to(snakemake.log[0])
+setup = CaveSetup.from_config(snakemake.params.settle, snakemake.params.draw)
+zones = snakemake.params.zones
+thresholds = ZoneThresholds(zones["shear_rate_per_month"], zones["speed_m_per_month"])
+draw = json.loads(Path(snakemake.input.draw).read_text())
+log_table, table, steps = build_histories(
+    setup,
+    Path(snakemake.input.draw).parent,
+    snakemake.output.histories,
+    thresholds,
+    zones["strain_neighbours"],
+    snakemake.params.config_hash,
+)
+write_draw_log(snakemake.output.draw_log, log_table)
+ids = set(table["id"].tolist())
+drawn_ids = log_table.table["id"].tolist()
+summary = {
+    "frames": len(steps),
+    "elements_sampled": len(ids),
+    "elements_drawn": len(drawn_ids),
+    "drawn_ids_unique": len(set(drawn_ids)) == len(drawn_ids),
+    "drawn_ids_in_histories": all(i in ids for i in drawn_ids),
+    "drawn_kg": log_table.total_kg,
+    "drawn_kg_liggghts": draw["drawn_kg_liggghts"],
+    "inertial_number_shearing": inertial_numbers(snakemake.output.histories, steps, setup, thresholds),
+    "timestep_s": setup.timestep_s,
+    "timestep_fraction_of_critical": {k: setup.timestep_s / v for k, v in setup.time_limits_s().items()},
+    "atom_steps_per_s": draw["atom_steps_per_s"],
+    "draw_wall_time_s": draw["wall_time_s"],
+}
+log.info("histories: %s", summary)
+write_json(snakemake.output.summary, summary)

@@ -1,0 +1,40 @@
+"""Fill and settle the cave sector (LIGGGHTS); the restart is what every draw of this sector resumes."""
+
+from pathlib import Path
+
+from cavefrag.cave.runs import run_settle
+from cavefrag.cave.setup import CaveSetup
+from cavefrag.logsetup import log_to
+from cavefrag.tables import write_json
+
+log = log_to(snakemake.log[0])
+setup = CaveSetup.from_config(snakemake.params.settle)
+workdir = Path(snakemake.output.restart).parent
+log.info(
+    "sector %d x %d drawpoints, %.0f m column, ~%d elements of R = %.2f m, dt = %.3g s, %d settle steps",
+    setup.geometry.drawpoints_x,
+    setup.geometry.drawpoints_y,
+    setup.geometry.column_height_m,
+    setup.expected_elements(),
+    setup.element_radius_m,
+    setup.timestep_s,
+    setup.settle_steps,
+)
+if setup.geometry.opening_m > setup.mine_opening_m:
+    log.warning(
+        "DEM drawbell opening widened from %.2f m to %.2f m (3 largest-element diameters): material "
+        "elements arch over a narrower opening",
+        setup.mine_opening_m,
+        setup.geometry.opening_m,
+    )
+state = run_settle(setup, workdir, Path(snakemake.log[0]).with_suffix(".liggghts.log"), ranks=snakemake.threads)
+state["config_hash"] = snakemake.params.config_hash
+log.info(
+    "settled: %d elements, base stress %.4g Pa against overburden %.4g Pa (walls carry %.1f %%), KE %.3g m g H",
+    state["elements"],
+    state["base_stress_pa"],
+    state["overburden_pa"],
+    100.0 * state["wall_share"],
+    state["kinetic_energy_ratio"],
+)
+write_json(snakemake.output.summary, state)
