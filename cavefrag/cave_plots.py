@@ -419,6 +419,19 @@ def _interval_band(
 # -- sections of the sector ------------------------------------------------------------------------------
 
 
+def section_figsize(
+    x: np.ndarray, z: np.ndarray, radius: np.ndarray, outline: np.ndarray | None
+) -> tuple[float, float]:
+    """Figure size for a section of this aspect (a tall narrow sector gets a narrow figure):
+    :data:`SECTION_FIGSIZE` for a section 4 : 3 wide, narrower down to 5 in for a tall one."""
+    width = float(np.ptp(np.concatenate([x - radius, x + radius])))
+    height = float(np.ptp(np.concatenate([z - radius, z + radius])))
+    if outline is not None:
+        width = max(width, float(np.ptp(outline[:, 0])))
+    aspect = width / max(height, 1e-300)
+    return (float(np.clip(3.0 + 6.0 * aspect, 5.0, SECTION_FIGSIZE[0])), SECTION_FIGSIZE[1] * 1.5)
+
+
 def sector_section_chart(
     x_m: ArrayLike,
     z_m: ArrayLike,
@@ -468,7 +481,7 @@ def sector_section_chart(
     else:
         norm = Normalize(vmin=float(data.min()), vmax=float(data.max()))
 
-    fig, ax = plt.subplots(figsize=SECTION_FIGSIZE, constrained_layout=True)
+    fig, ax = plt.subplots(figsize=section_figsize(x, z, radius, line), constrained_layout=True)
     circles = EllipseCollection(
         2.0 * radius,
         2.0 * radius,
@@ -495,6 +508,6 @@ def sector_section_chart(
     ax.set_aspect("equal", adjustable="box")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("z (m)")
-    ax.set_title(title or f"Section: {label}")
+    ax.set_title(title or f"Section: {label}", fontsize="small", wrap=True)
     fig.colorbar(circles, ax=ax, label=f"{label} ({unit})", shrink=0.9)
     return _save(fig, path)

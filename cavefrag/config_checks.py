@@ -7,6 +7,7 @@ the form ``config key 'ore.a_pct' = nan: must be a finite number``.
 from __future__ import annotations
 
 import math
+import itertools
 import os
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from pathlib import Path
@@ -158,6 +159,48 @@ def check_void_ratio(config: Mapping[str, Any]) -> None:
             f"{porosity!r}, which gives e = n/(1 − n) = {derived:.4f} "
             f"(tolerance ± {VOID_RATIO_TOLERANCE:g}); leave cave.nominal.void_ratio out to derive it"
         )
+
+
+def check_air_gap_table(cave: Mapping[str, Any]) -> None:
+    """``cave.air_gap_table``: as many heights as months, months strictly increasing."""
+    table = cave.get("air_gap_table")
+    if not table:
+        return
+    months, heights = table["months"], table["height_m"]
+    if len(months) != len(heights):
+        raise ValueError(
+            f"{key_value('cave.air_gap_table.height_m', heights)}: {len(heights)} heights for "
+            f"{len(months)} months"
+        )
+    if any(b <= a for a, b in itertools.pairwise(months)):
+        raise ValueError(f"{key_value('cave.air_gap_table.months', months)}: must increase strictly")
+
+
+def check_cave_sector(config: Mapping[str, Any]) -> None:
+    """The DEM sector can be built: timestep, drawpoint rates and opening (``CaveSetup.from_config``)."""
+    from cavefrag.cave.setup import CaveSetup, draw_params, settle_params
+
+    CaveSetup.from_config(settle_params(config), draw_params(config))
+
+
+def check_report_months(mine: Mapping[str, Any]) -> None:
+    """``mine.report_months`` increase strictly (they bound the reporting windows)."""
+    from cavefrag.hybrid.windows import reporting_windows
+
+    reporting_windows(mine["report_months"])
+
+
+def check_measured_windows(config: Mapping[str, Any]) -> None:
+    """Every window of ``measured.drawpoint`` is one of the reporting windows of ``mine.report_months``."""
+    from cavefrag.hybrid.windows import reporting_windows
+
+    labels = [w.label for w in reporting_windows(config["mine"]["report_months"])]
+    for window in config["measured"]["drawpoint"]:
+        if window not in labels:
+            raise ValueError(
+                f"{key_value('measured.drawpoint', window)}: not a reporting window of "
+                f"mine.report_months (windows: {', '.join(labels)})"
+            )
 
 
 def _lab_data(path: Path) -> object:

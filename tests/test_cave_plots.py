@@ -17,6 +17,7 @@ from cavefrag import cave_plots
 from cavefrag.cave_plots import (
     cave_to_mill_dem_chart,
     drawpoint_vs_time_chart,
+    section_figsize,
     sector_section_chart,
     xi_backanalysis_chart,
 )
@@ -25,7 +26,9 @@ from cavefrag.hybrid.backanalysis import fit_xi, predicted_passing_at, synthetic
 
 PSD_PIXELS = (825, 1200)  # (8.0 x 5.5 in) at 150 dpi
 XI_PIXELS = (750, 1125)
-SECTION_PIXELS = (900, 1200)
+def section_pixels(x, z, radius, outline):
+    width, height = section_figsize(x, z, radius, outline)
+    return (int(150 * height), int(150 * width))  # matplotlib truncates
 
 
 def assert_png(path, pixels):
@@ -340,7 +343,8 @@ def test_sector_section_chart(tmp_path, keep_figure, slab, log):
     sector_section_chart(
         x, z, radius, strain, path, label="shear strain Γ", unit="-", log=log, outline=outline, title="y = 0"
     )
-    assert_png(path, SECTION_PIXELS)
+    assert_png(path, section_pixels(x, z, radius, outline))
+    assert section_pixels(x, z, radius, outline)[1] < 1200  # a tall section gets a narrower figure
     fig = keep_figure[0]
     ax, cax = fig.axes
     assert ax.get_xlabel() == "x (m)" and ax.get_ylabel() == "z (m)" and ax.get_aspect() == 1.0
@@ -357,7 +361,7 @@ def test_sector_section_chart(tmp_path, keep_figure, slab, log):
 def test_sector_section_chart_without_outline(tmp_path, slab):
     x, z, radius, _, _ = slab
     sector_section_chart(x, z, radius, z, tmp_path / "z.png", label="height", unit="m")
-    assert_png(tmp_path / "z.png", SECTION_PIXELS)
+    assert_png(tmp_path / "z.png", section_pixels(x, z, radius, None))
 
 
 @pytest.mark.parametrize(

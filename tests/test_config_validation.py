@@ -147,21 +147,22 @@ RESERVED = [
 def test_device_named_like_a_workflow_stage_is_rejected(base, key, name):
     assert (
         f"config key '{key}' = '{name}': is the name of a workflow stage "
-        "(reserved: primary, cave_impact, cave_shear, drawpoint, sag_feed)"
+        "(reserved: primary, cave_impact, cave_shear, drawpoint, drawpoint_xi1, sag_feed)"
     ) in rejected(base, key, name)
 
 
-def test_mine_named_like_the_shared_dem_folder_is_rejected(base):
+@pytest.mark.parametrize("name", ["shear_cell", "cave"])
+def test_mine_named_like_the_shared_dem_folder_is_rejected(base, name):
     assert (
-        "config key 'mine.name' = 'shear_cell': results/shear_cell/ holds the DEM runs of every mine "
-        "(reserved: shear_cell)"
-    ) in rejected(base, "mine.name", "shear_cell")
+        f"config key 'mine.name' = '{name}': results/{name}/ holds the DEM runs of every mine "
+        "(reserved: shear_cell, cave)"
+    ) in rejected(base, "mine.name", name)
 
 
 def test_reserved_names_are_the_workflow_stages():
     from cavefrag.hybrid.products import CAVE_STAGES
 
-    assert cfgmod.RESERVED_STAGES == ("primary", *CAVE_STAGES, "sag_feed")
+    assert cfgmod.RESERVED_STAGES == ("primary", *CAVE_STAGES, "drawpoint_xi1", "sag_feed")
 
 
 def test_duplicate_device_name_names_both_keys(base):

@@ -22,13 +22,15 @@ import yaml
 
 from cavefrag.comminution import psd
 from cavefrag.config import config_hash, load_config
+from cavefrag.hybrid.windows import reporting_windows
 from cavefrag.shear_cell.setup import dem_params
 from cavefrag.tables import read_psd_csv
 
 REPO = Path(__file__).resolve().parent.parent
 SNAKEMAKE = [sys.executable, "-m", "snakemake"]
 BASE, CI = "config/config.yaml", "config/ci.yaml"
-DEM_RULES = {"shear_compact", "shear_run"}
+DEM_RULES = {"shear_compact", "shear_run", "cave_settle", "cave_draw", "cave_histories"}
+CAVE_DEM_RULES = {"cave_settle", "cave_draw", "cave_histories"}
 pytestmark = pytest.mark.workflow
 
 
@@ -68,14 +70,13 @@ def write_overlay(root: Path, name: str, data: dict) -> str:
     return name
 
 
+def windows(cfg: dict) -> list[str]:
+    return [w.label for w in reporting_windows(cfg["mine"]["report_months"])]
+
+
 def stage_names(cfg: dict) -> list[str]:
-    return [
-        "primary",
-        "cave_impact",
-        "cave_shear",
-        "drawpoint",
-        *(d["name"] for d in cfg["circuit"]["devices"]),
-    ]
+    """The stages after the primary PSD, each with one PSD per reporting window."""
+    return ["cave_impact", "cave_shear", "drawpoint", *(d["name"] for d in cfg["circuit"]["devices"])]
 
 
 @pytest.fixture(scope="module")
@@ -93,34 +94,83 @@ def ci_results(ci_root) -> tuple[Path, dict]:
 
 def test_every_stage_csv_is_a_normalised_psd_getting_finer(ci_results):
     results, cfg = ci_results
-    previous = None
-    for stage in stage_names(cfg):
-        _, retained = read_psd_csv(results / "psd" / f"{stage}.csv")  # checks sum = 1, ≥ 0
-        assert retained.sum() == pytest.approx(1.0, abs=1e-12)
-        if previous is not None:  # every stage only breaks rock: passing never decreases
-            assert np.all(psd.passing(retained) >= psd.passing(previous) - 1e-12), stage
-        previous = retained
-    _, sag = read_psd_csv(results / "psd" / "sag_feed.csv")
-    assert np.array_equal(sag, previous)
+    _, primary = read_psd_csv(results / "psd" / "primary.csv")
+    for window in windows(cfg):
+        previous = primary
+        for stage in stage_names(cfg):
+            _, retained = read_psd_csv(results / "psd" / f"{stage}_{window}.csv")  # sum = 1, ≥ 0
+            assert retained.sum() == pytest.approx(1.0, abs=1e-12)
+            # every stage only breaks rock: passing never decreases
+            assert np.all(psd.passing(retained) >= psd.passing(previous) - 1e-12), (window, stage)
+            previous = retained
+        _, sag = read_psd_csv(results / "psd" / f"sag_feed_{window}.csv")
+        assert np.array_equal(sag, previous)
 
 
 def test_summary_matches_the_csvs(ci_results):
     results, cfg = ci_results
     summary = json.loads((results / "summary.json").read_text())
-    assert list(summary) == [*stage_names(cfg), "sag_feed"]
-    for stage in stage_names(cfg):
-        grid, retained = read_psd_csv(results / "psd" / f"{stage}.csv")
-        assert summary[stage]["p80_m"] == pytest.approx(psd.size_at_passing(grid, retained, 0.8), rel=1e-12)
-        assert summary[stage]["p50_m"] < summary[stage]["p80_m"]
-    assert summary["sag_feed"]["p80_m"] < summary["drawpoint"]["p80_m"] < summary["primary"]["p80_m"]
+    assert list(summary["windows"]) == windows(cfg)
+    for window in windows(cfg):
+        assert list(summary["windows"][window]) == [*stage_names(cfg), "sag_feed"]
+        for stage in stage_names(cfg):
+            grid, retained = read_psd_csv(results / "psd" / f"{stage}_{window}.csv")
+            stats = summary["windows"][window][stage]
+            assert stats["p80_m"] == pytest.approx(psd.size_at_passing(grid, retained, 0.8), rel=1e-12)
+            assert stats["p50_m"] < stats["p80_m"]
+            oversize = 100.0 * (1.0 - psd.passing_at(grid, retained, cfg["cave"]["oversize_m"]))
+            assert stats["percent_oversize"] == pytest.approx(oversize, rel=1e-12)
+    last = summary["windows"][windows(cfg)[-1]]
+    assert summary["sag_feed"]["p80_m"] < last["drawpoint"]["p80_m"] < summary["primary"]["p80_m"]
     assert summary["sag_feed"]["percent_below_1mm"] > summary["primary"]["percent_below_1mm"]
 
 
-def test_chart_is_a_real_png(ci_results):
+def test_drawpoint_gets_finer_from_window_to_window_where_shear_dominates(ci_results):
+    results, cfg = ci_results
+    first, second = (read_psd_csv(results / "psd" / f"drawpoint_{w}.csv")[1] for w in windows(cfg))
+    assert np.all(psd.passing(second) >= psd.passing(first) - 1e-12)
+    energies = json.loads((results / "cave_energies.json").read_text())
+    assert energies["mass_check"]["relative_difference_windows_vs_elements"] < 1e-12
+    assert energies["mass_check"]["relative_difference_log_vs_elements"] < 1e-12
+    per_window = energies["per_window"]
+    assert per_window[windows(cfg)[1]]["mean_gamma"] > per_window[windows(cfg)[0]]["mean_gamma"]
+
+
+def test_back_analysis_recovers_the_synthetic_xi(ci_results):
+    results, cfg = ci_results
+    fit = json.loads((results / "xi_backanalysis.json").read_text())
+    assert fit["generating_xi"] == cfg["measured"]["synthetic"]["xi"]
+    assert all(fit["measured_synthetic"]) and fit["identifiable"]
+    assert fit["interval_low"] <= fit["generating_xi"] <= fit["interval_high"]
+    for record in fit["measured_files"]:
+        assert record["path"].startswith("results/ci/measured/synthetic_drawpoint_")
+        assert len(record["sha256"]) == 64
+
+
+@pytest.mark.parametrize(
+    "chart",
+    [
+        "cave_to_mill",
+        "drawpoint_vs_time",
+        "xi_backanalysis",
+        "section_shear_strain",
+        "section_octahedral_stress",
+    ],
+)
+def test_chart_is_a_real_png(ci_results, chart):
     results, _ = ci_results
-    image = matplotlib.image.imread(results / "charts" / "cave_to_mill.png")
+    image = matplotlib.image.imread(results / "charts" / f"{chart}.png")
     assert image.shape[0] > 400 and image.shape[1] > 600
     assert image[..., :3].std() > 0.05  # not a blank canvas
+
+
+def test_vtu_holds_every_element_of_the_last_sample(ci_results):
+    import meshio
+
+    results, _ = ci_results
+    mesh = meshio.read(results / "vtu" / "elements_end_of_draw.vtu")
+    assert len(mesh.points) > 100
+    assert np.all(mesh.point_data["shear_strain"] >= 0.0) and np.all(mesh.point_data["radius_m"] > 0.0)
 
 
 def test_the_overlay_run_saw_exactly_what_load_config_gives(ci_results):
@@ -135,8 +185,10 @@ def test_the_overlay_run_saw_exactly_what_load_config_gives(ci_results):
 
 
 def mine_file(root: Path, name: str, drop: tuple[str, ...] = (), **sections) -> str:
-    """A mine file in ``root``: config/mines/shallow_weak.yaml minus ``drop`` sections, plus ``sections``."""
+    """A mine file in ``root``: config/mines/shallow_weak.yaml (nominal cave loading) minus ``drop``
+    sections, plus ``sections``."""
     data = yaml.safe_load((REPO / "config" / "mines" / "shallow_weak.yaml").read_text())
+    data["cave"]["loading"] = "nominal"  # these tests are about the config, not the cave DEM
     for key in drop:
         data.pop(key)
     data.update(sections)
@@ -194,14 +246,18 @@ def test_table_psd_mine_runs_like_load_config_accepts_it(tmp_path):
 
 
 def test_other_mine_gives_a_different_result(ci_results, tmp_path):
+    """The quick-look nominal cave of another mine (its own DEM sector runs in `make run`)."""
     results, _ = ci_results
     root = repo_copy(tmp_path)
-    done = snakemake(root, "results/shallow_weak/summary.json", "--cores", "2",
-                     configfiles=("config/mines/shallow_weak.yaml",))  # fmt: skip
+    quick = write_overlay(
+        root, "quick.yaml", {"base": "config/mines/shallow_weak.yaml", "cave": {"loading": "nominal"}}
+    )
+    done = snakemake(root, "results/shallow_weak/summary.json", "--cores", "2", configfiles=(quick,))
     assert done.returncode == 0, done.stderr[-3000:]
     ours = json.loads((root / "results" / "shallow_weak" / "summary.json").read_text())
     ci = json.loads((results / "summary.json").read_text())
-    assert ours["drawpoint"]["p80_m"] < ci["drawpoint"]["p80_m"]  # finer primary, softer ore
+    assert ours["cave_loading"] == "nominal" and not (root / "results" / "cave").exists()
+    assert ours["primary"]["p80_m"] < ci["primary"]["p80_m"]  # finer primary
 
 
 def test_results_path_of_another_mine_is_not_a_target(ci_root):
@@ -228,24 +284,24 @@ def test_changing_the_xi_list_reruns_no_liggghts_rule(ci_root):
 def test_changing_an_ore_or_circuit_value_reruns_no_liggghts_rule(ci_root):
     ore = write_overlay(ci_root, "ore.yaml", {"ore": {"a_pct": 60.0}})
     jobs = planned_jobs(snakemake(ci_root, "-n", configfiles=(CI, ore)))
-    assert {"cave_nominal", "circuit", "cave_to_mill"} <= set(jobs) and not DEM_RULES & set(jobs), jobs
+    assert {"cave_hybrid", "circuit", "cave_to_mill"} <= set(jobs) and not DEM_RULES & set(jobs), jobs
     devices = load_config(REPO / BASE)["circuit"]["devices"]
     devices[2]["t10_pct"] = 9.0  # the gyratory
     circuit = write_overlay(ci_root, "circuit.yaml", {"circuit": {"devices": devices}})
     jobs = planned_jobs(snakemake(ci_root, "-n", configfiles=(CI, circuit)))
-    assert "circuit" in jobs and "cave_nominal" not in jobs and not DEM_RULES & set(jobs), jobs
+    assert "circuit" in jobs and "cave_hybrid" not in jobs and not DEM_RULES & set(jobs), jobs
 
 
 def test_config_override_on_the_command_line_merges_like_a_file(ci_root):
     done = snakemake(ci_root, "-n", "--config", "mine={name: other}")  # the rest of `mine` is kept
     jobs = planned_jobs(done)
-    assert {"primary_psd", "cave_nominal", "circuit", "config_used"} <= set(jobs), jobs
+    assert {"primary_psd", "cave_hybrid", "circuit", "config_used"} <= set(jobs), jobs
     assert not DEM_RULES & set(jobs)  # the mine's name is not a DEM key
     assert "results/other/summary.json" in done.stdout + done.stderr
 
 
 def test_changing_mpi_ranks_reruns_only_the_config_record(ci_root):
-    ranks = write_overlay(ci_root, "ranks.yaml", {"shear_cell": {"ranks": 2}})
+    ranks = write_overlay(ci_root, "ranks.yaml", {"shear_cell": {"ranks": 2}, "cave": {"dem": {"ranks": 2}}})
     assert set(planned_jobs(snakemake(ci_root, "-n", configfiles=(CI, ranks)))) == {
         "config_used",
         "all",
@@ -257,7 +313,31 @@ def test_changing_the_contact_stiffness_reruns_the_dem(ci_root):
     jobs = planned_jobs(snakemake(ci_root, "-n", configfiles=(CI, kn)))
     n_sigma = len(set(load_config(REPO / BASE)["shear_cell"]["study_stress"]["sigma_n_pa"]) | {24800.0})
     assert jobs.get("shear_compact") == n_sigma and jobs.get("shear_run") == n_sigma, jobs
-    assert "cave_nominal" not in jobs and "circuit" not in jobs
+    assert "cave_hybrid" not in jobs and "circuit" not in jobs and not CAVE_DEM_RULES & set(jobs)
+
+
+@pytest.mark.parametrize(
+    ("overlay", "reruns", "keeps"),
+    [
+        ({"cave": {"shear_efficiency_xi": 0.1}}, {"cave_hybrid", "circuit", "drawpoint_vs_time"}, DEM_RULES),
+        ({"cave": {"air_gap_m": 5.0}}, {"cave_hybrid", "xi_backanalysis"}, DEM_RULES),
+        (
+            {"cave": {"zones": {"shear_rate_per_month": 1.0}}},
+            {"cave_histories", "cave_hybrid"},
+            {"cave_settle", "cave_draw", "shear_run"},
+        ),
+        (
+            {"cave": {"draw": {"event_steps": 300}}},
+            {"cave_draw", "cave_histories"},
+            {"cave_settle", "shear_run"},
+        ),
+        ({"cave": {"dem": {"friction": 0.5}}}, {"cave_settle", "cave_draw"}, {"shear_run"}),
+    ],
+)
+def test_a_cave_edit_reruns_only_what_it_touches(ci_root, overlay, reruns, keeps):
+    extra = write_overlay(ci_root, "cave_edit.yaml", overlay)
+    jobs = set(planned_jobs(snakemake(ci_root, "-n", configfiles=(CI, extra))))
+    assert reruns <= jobs and not keeps & jobs, jobs
 
 
 def test_mpi_ranks_follow_the_cores_snakemake_grants(tmp_path):

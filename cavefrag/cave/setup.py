@@ -68,8 +68,11 @@ def _select(cfg: Mapping[str, Any], keys: Mapping[str, tuple[str, ...]]) -> dict
 
 
 def settle_params(cfg: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
-    """The settle's values of a validated config: ``{section: {key: value}}``."""
-    return _select(cfg, SETTLE_CONFIG_KEYS)
+    """The settle's values of a validated config: ``{section: {key: value}}`` (MPI ranks left out:
+    they change the speed, not the result)."""
+    params = _select(cfg, SETTLE_CONFIG_KEYS)
+    params["cave"]["dem"] = {k: v for k, v in params["cave"]["dem"].items() if k != "ranks"}
+    return params
 
 
 def draw_params(cfg: Mapping[str, Any]) -> dict[str, dict[str, Any]]:

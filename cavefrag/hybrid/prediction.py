@@ -76,7 +76,8 @@ class DrawnSector:
                 f"(e.g. {outside['month'].iloc[0]:.4g}); the draw and mine.report_months disagree"
             )
         n_drawpoints = int(drawn["drawpoint"].max()) + 1 if len(drawn) else 0
-        return cls(grid, primary, drawn, windows, n_drawpoints, void_ratio_from_porosity(mine["bulk_porosity"]))
+        void_ratio = void_ratio_from_porosity(mine["bulk_porosity"])
+        return cls(grid, primary, drawn, windows, n_drawpoints, void_ratio)
 
     def predict(self, material: CaveMaterial) -> SectorPrediction:
         """Per-stage PSDs per window and drawpoint (mass-weighted over the elements drawn there)."""

@@ -36,7 +36,9 @@ ore:                  # JK drop-weight parameters (illustrative, A*b = 104: soft
 
 cave:
   air_gap_m: 8.0
-  nominal:            # PLACEHOLDERS until the cave-sector DEM supplies element histories
+  sector: {drawpoints_x: 2, drawpoints_y: 2, column_height_m: 120.0}
+  dem: {settle_s: 40.0}
+  nominal:            # only for `loading: nominal` (a quick look without the DEM)
     normal_stress_pa: 4.0e+5
     shear_strain: 6.0
     octahedral_stress_pa: 1.5e+6

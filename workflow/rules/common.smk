@@ -69,3 +69,34 @@ CAVE_OUTPUTS = [
     f"{RESULTS}/vtu/elements_end_of_draw.vtu",
     f"{RESULTS}/cave/drawn_elements.csv",
 ]
+
+
+# The cave sector DEM: settle, draw and histories keyed by hashes of exactly what each reads.
+CAVE_SETTLE = settle_params(config)  # exactly what the settle reads
+CAVE_DRAW = draw_params(config)  # what the draw reads besides
+CAVE_ZONES = dict(config["cave"]["zones"])
+SETTLE_HASH = config_hash(CAVE_SETTLE)
+DRAW_HASH = config_hash({"settle": CAVE_SETTLE, "draw": CAVE_DRAW})
+HISTORIES_HASH = config_hash({"draw": DRAW_HASH, "zones": CAVE_ZONES})
+CAVE_RANKS = config["cave"]["dem"]["ranks"]
+SETTLE_DIR = f"results/cave/settle_{SETTLE_HASH}"
+DRAW_DIR = f"{SETTLE_DIR}/draw_{DRAW_HASH}"
+HISTORIES_DIR = f"{DRAW_DIR}/histories_{HISTORIES_HASH}"
+CAVE_LOGS = f"logs/cave/settle_{SETTLE_HASH}"
+HYBRID_PARAMS = {
+    "mine": {k: config["mine"][k] for k in ("name", "rock_density_kg_m3", "bulk_porosity", "report_months")},
+    "ore": config["ore"],
+    "cave": {k: config["cave"][k] for k in ("shear_efficiency_xi", "air_gap_m", "air_gap_table", "nominal")},
+}
+XI_FROM_SHEAR_CELL = config["cave"]["shear_efficiency_xi"] == "from_shear_cell"
+
+
+def hybrid_outputs():
+    return {
+        **{f"{stage}_{w}": psd_csv(stage, w) for stage in CAVE_STAGES for w in WINDOWS},
+        **{f"xi1_{w}": psd_csv("drawpoint_xi1", w) for w in WINDOWS},
+    }
+
+
+def xi_b_input(wildcards):
+    return {"xi_b": f"{SHEAR_RESULTS}/xi_b.json"} if XI_FROM_SHEAR_CELL else {}
