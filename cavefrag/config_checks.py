@@ -6,8 +6,8 @@ the form ``config key 'ore.a_pct' = nan: must be a finite number``.
 
 from __future__ import annotations
 
-import math
 import itertools
+import math
 import os
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from pathlib import Path
