@@ -31,6 +31,11 @@ if summary["slowest_month"] < setup.draw_months:
         f"{summary['slowest_month']:.3g} of {setup.draw_months:g}: a drawpoint hung up (empty extraction "
         "zone); widen cave.sector.opening_m or use smaller elements"
     )
-log.info("drew %.4g kg in %d events (%.0f s, %.3g atom-steps/s)", summary["drawn_kg_liggghts"],
-         summary["events"], summary["wall_time_s"], summary["atom_steps_per_s"])
+log.info(
+    "drew %.4g kg in %d events (%.0f s, %.3g atom-steps/s)",
+    summary["drawn_kg_liggghts"],
+    summary["events"],
+    summary["wall_time_s"],
+    summary["atom_steps_per_s"],
+)
 write_json(snakemake.output.summary, summary)

@@ -31,12 +31,23 @@ rows = []
 for k, label in enumerate(labels):
     for dp in range(sector.n_drawpoints):
         psd = prediction.drawpoints["drawpoint"][k, dp]
-        rows.append(pd.DataFrame({"window": label, "drawpoint": dp, "mass_kg": prediction.drawpoint_mass_kg[k, dp],
-                                  "size_m": grid.upper_m, "retained": psd}))
+        rows.append(
+            pd.DataFrame(
+                {
+                    "window": label,
+                    "drawpoint": dp,
+                    "mass_kg": prediction.drawpoint_mass_kg[k, dp],
+                    "size_m": grid.upper_m,
+                    "retained": psd,
+                }
+            )
+        )
 write_dataframe_csv(snakemake.output.drawpoints, pd.concat(rows, ignore_index=True))
 
 drawn = sector.drawn.copy()
-impact, shear = specific_energies(element_loading(drawn, sector.void_ratio), CaveMaterial.from_config(cfg, xi=xi))
+impact, shear = specific_energies(
+    element_loading(drawn, sector.void_ratio), CaveMaterial.from_config(cfg, xi=xi)
+)
 drawn["impact_energy_j_per_kg"], drawn["shear_energy_j_per_kg"] = impact, shear
 write_dataframe_csv(snakemake.output.elements, drawn)
 total_log_kg = float(pd.read_csv(snakemake.input.draw_log)["mass_kg"].sum())
@@ -52,7 +63,9 @@ summary = {
         label: {
             "elements": int((drawn["window"] == k).sum()),
             "mean_gamma": float(drawn.loc[drawn["window"] == k, "gamma"].mean()),
-            "mean_max_octahedral_stress_pa": float(drawn.loc[drawn["window"] == k, "max_mean_stress_pa"].mean()),
+            "mean_max_octahedral_stress_pa": float(
+                drawn.loc[drawn["window"] == k, "max_mean_stress_pa"].mean()
+            ),
             "mean_fall_height_m": float(drawn.loc[drawn["window"] == k, "fall_height_m"].mean()),
         }
         for k, label in enumerate(labels)

@@ -32,10 +32,27 @@ geometry = snakemake.params.geometry
 slab = section_rows(positions, geometry)
 outline = floor_section(geometry)
 title = f"{snakemake.params.description}: section through the drawpoints after {month:.3g} months"
-sector_section_chart(positions[slab, 0], positions[slab, 2], radius[slab], values["shear_strain"][slab],
-                     snakemake.output.strain, label="accumulated shear strain Γ", unit="-", log=True,
-                     outline=outline, title=title)
-sector_section_chart(positions[slab, 0], positions[slab, 2], radius[slab],
-                     values["max_octahedral_stress_pa"][slab] / 1e6, snakemake.output.stress,
-                     label="max octahedral stress σ_oct", unit="MPa", outline=outline, title=title)
+sector_section_chart(
+    positions[slab, 0],
+    positions[slab, 2],
+    radius[slab],
+    values["shear_strain"][slab],
+    snakemake.output.strain,
+    label="accumulated shear strain Γ",
+    unit="-",
+    log=True,
+    outline=outline,
+    title=title,
+)
+sector_section_chart(
+    positions[slab, 0],
+    positions[slab, 2],
+    radius[slab],
+    values["max_octahedral_stress_pa"][slab] / 1e6,
+    snakemake.output.stress,
+    label="max octahedral stress σ_oct",
+    unit="MPa",
+    outline=outline,
+    title=title,
+)
 log.info("sections of %d elements at month %.3g; VTU of %d elements", int(slab.sum()), month, len(rows))

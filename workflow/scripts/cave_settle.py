@@ -27,10 +27,12 @@ if setup.geometry.opening_m > setup.mine_opening_m:
         setup.mine_opening_m,
         setup.geometry.opening_m,
     )
-state = run_settle(setup, workdir, Path(snakemake.log[0]).with_suffix(".liggghts.log"), ranks=snakemake.threads)
+state = run_settle(
+    setup, workdir, Path(snakemake.log[0]).with_suffix(".liggghts.log"), ranks=snakemake.threads
+)
 state["config_hash"] = snakemake.params.config_hash
 log.info(
-    "settled: %d elements, base stress %.4g Pa against overburden %.4g Pa (walls carry %.1f %%), KE %.3g m g H",
+    "settled: %d elements, base stress %.4g Pa, overburden %.4g Pa (walls carry %.1f %%), KE %.3g m g H",
     state["elements"],
     state["base_stress_pa"],
     state["overburden_pa"],

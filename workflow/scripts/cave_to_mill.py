@@ -31,7 +31,10 @@ summary["sag_feed"] = {"window": last, **summary["windows"][last][stages[-1]]}
 write_json(snakemake.output.summary, summary)
 chain = [("primary", psd.passing(primary))]
 chain += [(f"drawpoint {w}", psd.passing(psds[w, "drawpoint"])) for w in windows]
-chain += [(f"{stage.replace('_', ' ')} {last}", psd.passing(psds[last, stage])) for stage in stages[stages.index("drawpoint") + 1 :]]
+chain += [
+    (f"{stage.replace('_', ' ')} {last}", psd.passing(psds[last, stage]))
+    for stage in stages[stages.index("drawpoint") + 1 :]
+]
 measured = None
 if snakemake.input.measured_sag_feed:
     data = read_measured_psd(snakemake.input.measured_sag_feed)

@@ -9,16 +9,25 @@ from cavefrag.tables import read_psd_csv
 log = log_to(snakemake.log[0])
 grid, primary = read_psd_csv(snakemake.input.primary)
 labels = snakemake.params.windows
-windows = [(f"drawpoint {label}", psd.passing(read_psd_csv(path)[1])) for label, path in
-           zip(labels, snakemake.input.drawpoint, strict=True)]
-contrast = [(f"ξ = 1, {label}", psd.passing(read_psd_csv(path)[1])) for label, path in
-            zip(labels, snakemake.input.xi1, strict=True)]
+windows = [
+    (f"drawpoint {label}", psd.passing(read_psd_csv(path)[1]))
+    for label, path in zip(labels, snakemake.input.drawpoint, strict=True)
+]
+contrast = [
+    (f"ξ = 1, {label}", psd.passing(read_psd_csv(path)[1]))
+    for label, path in zip(labels, snakemake.input.xi1, strict=True)
+]
 measured = []
 for label, path in zip(snakemake.params.measured_windows, snakemake.input.measured, strict=True):
     data = read_measured_psd(path)
     measured.append((f"{'synthetic ' if data.synthetic else ''}measured {label}", data.sizes_m, data.passing))
 drawpoint_vs_time_chart(
-    grid.upper_m, psd.passing(primary), windows, snakemake.output.chart,
-    measured=measured, contrast=contrast, title=f"{snakemake.params.description}: drawpoint PSD vs draw time",
+    grid.upper_m,
+    psd.passing(primary),
+    windows,
+    snakemake.output.chart,
+    measured=measured,
+    contrast=contrast,
+    title=f"{snakemake.params.description}: drawpoint PSD vs draw time",
 )
 log.info("charted %d windows, %d measured sets", len(windows), len(measured))

@@ -19,7 +19,10 @@ prediction = sector.predict(CaveMaterial.from_config(cfg, xi=spec["xi"]))
 for k, window in enumerate(sector.windows):
     passing = psd.passing_at(grid, prediction.sector["drawpoint"][k], spec["sieves_m"])
     measured = synthetic_measured(
-        passing, spec["sieves_m"], spec["noise_sd"], spec["seed"] + k,
+        passing,
+        spec["sieves_m"],
+        spec["noise_sd"],
+        spec["seed"] + k,
         note=f"hybrid prediction of window {window.label} of mine {cfg['mine']['name']} at xi = {spec['xi']}",
     )
     write_measured_psd(snakemake.output[window.label], measured.sizes_m, measured.passing, measured.comments)

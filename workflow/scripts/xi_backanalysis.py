@@ -50,5 +50,12 @@ result.update(
 )
 write_json(snakemake.output.fit, result)
 xi_backanalysis_chart(result, snakemake.output.chart, generating_xi=result["generating_xi"])
-log.info("xi = %s, interval [%s, %s] (%s) after %d predictions in %.1f s",
-         fit.xi, fit.interval_low, fit.interval_high, fit.message, calls, elapsed)
+log.info(
+    "xi = %s, interval [%s, %s] (%s) after %d predictions in %.1f s",
+    fit.xi,
+    fit.interval_low,
+    fit.interval_high,
+    fit.message,
+    calls,
+    elapsed,
+)
