@@ -91,8 +91,15 @@ def build_histories(
                     "solid_fraction_source": "measured in the settled column (cave.elements)",
                 }
                 accumulator = HistoryAccumulator(
-                    histories_path, box[:, 0], box[:, 1], periodic, solid_fraction, thresholds,
-                    n_neighbours, attrs=attrs, config_hash=config_hash,
+                    histories_path,
+                    box[:, 0],
+                    box[:, 1],
+                    periodic,
+                    solid_fraction,
+                    thresholds,
+                    n_neighbours,
+                    attrs=attrs,
+                    config_hash=config_hash,
                 )
             accumulator.add(sample)
             steps.append(step)

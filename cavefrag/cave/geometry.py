@@ -34,8 +34,8 @@ class SectorGeometry:
     def __post_init__(self) -> None:
         if self.opening_m >= min(self.spacing_x_m, self.spacing_y_m):
             raise ValueError(
-                f"cave.sector.opening_m = {self.opening_m!r} must be smaller than both drawpoint "
-                f"spacings ({self.spacing_x_m!r}, {self.spacing_y_m!r} m)"
+                f"config key 'cave.sector.opening_m' = {self.opening_m!r}: must be smaller than both "
+                f"drawpoint spacings ({self.spacing_x_m!r}, {self.spacing_y_m!r} m)"
             )
 
     @property
@@ -62,9 +62,7 @@ class SectorGeometry:
     def drawpoint_centres_m(self) -> NDArray[np.float64]:
         """(n_drawpoints, 2) opening centres, x fastest (the order of ``cave.draw.rate_factors``)."""
         j, i = np.meshgrid(np.arange(self.drawpoints_y), np.arange(self.drawpoints_x), indexing="ij")
-        return np.column_stack(
-            [(i.ravel() + 0.5) * self.spacing_x_m, (j.ravel() + 0.5) * self.spacing_y_m]
-        )
+        return np.column_stack([(i.ravel() + 0.5) * self.spacing_x_m, (j.ravel() + 0.5) * self.spacing_y_m])
 
     def openings_m(self) -> NDArray[np.float64]:
         """(n_drawpoints, 4) opening rectangles (x0, x1, y0, y1)."""
@@ -94,7 +92,7 @@ def drawbell_floor(geometry: SectorGeometry, pillar_margin_m: float) -> Mesh:
     d, h, m = geometry.drawbell_depth_m, 0.5 * geometry.opening_m, pillar_margin_m
     if not 0.0 < m < 0.5 * (min(geometry.spacing_x_m, geometry.spacing_y_m) - geometry.opening_m):
         raise ValueError(f"apex pillar margin {m!r} m leaves no drawbell slope")
-    for (cx, cy) in geometry.drawpoint_centres_m():
+    for cx, cy in geometry.drawpoint_centres_m():
         o0, o1 = cx - 0.5 * geometry.spacing_x_m, cx + 0.5 * geometry.spacing_x_m
         p0, p1 = cy - 0.5 * geometry.spacing_y_m, cy + 0.5 * geometry.spacing_y_m
         x0, x1, y0, y1 = o0 + m, o1 - m, p0 + m, p1 - m

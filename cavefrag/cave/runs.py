@@ -79,8 +79,7 @@ def check_settled(state: dict[str, float]) -> None:
         )
     if problems:
         raise SettleError(
-            "the settled column is not at rest: " + "; ".join(problems)
-            + " — increase cave.dem.settle_s"
+            "the settled column is not at rest: " + "; ".join(problems) + " — increase cave.dem.settle_s"
         )
 
 

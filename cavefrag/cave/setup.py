@@ -40,8 +40,20 @@ FILL_FRACTION = 0.5
 """Solid fraction of the loose fill, taller than the column: it settles to about the column height."""
 """A month of draw is a twelfth of a Julian year (30.44 days)."""
 
-FRAME_COLUMNS = ("id", "radius", "mass", "x", "y", "z", "c_sa[1]", "c_sa[2]", "c_sa[3]",
-                 "c_sa[4]", "c_sa[5]", "c_sa[6]")
+FRAME_COLUMNS = (
+    "id",
+    "radius",
+    "mass",
+    "x",
+    "y",
+    "z",
+    "c_sa[1]",
+    "c_sa[2]",
+    "c_sa[3]",
+    "c_sa[4]",
+    "c_sa[5]",
+    "c_sa[6]",
+)
 """Columns of the sampled element frames (binary dumps have no header: checked before reading)."""
 DRAWN_COLUMNS = ("id", "radius", "mass", "x", "y", "z")
 """Columns of the per-event files of drawn elements."""
@@ -128,8 +140,9 @@ class CaveSetup:
         factors = draw["rate_factors"] or [1.0] * geometry.n_drawpoints
         if len(factors) != geometry.n_drawpoints:
             raise ValueError(
-                f"cave.draw.rate_factors has {len(factors)} values but the sector has "
-                f"{geometry.n_drawpoints} drawpoints ({geometry.drawpoints_x} × {geometry.drawpoints_y})"
+                f"config key 'cave.draw.rate_factors' = {list(factors)!r}: {len(factors)} values but the "
+                f"sector has {geometry.n_drawpoints} drawpoints "
+                f"({geometry.drawpoints_x} × {geometry.drawpoints_y})"
             )
         rate = mine["draw_rate_t_per_day"] * 1000.0 * DAYS_PER_MONTH
         provisional = cls(
@@ -198,8 +211,8 @@ class CaveSetup:
         check_timestep(self.timestep_s, self.time_limits_s(), self.rayleigh_fraction)
         if self.geometry.opening_m < 2.0 * self.radius_large_m:
             raise ValueError(
-                f"cave.sector.opening_m = {self.geometry.opening_m!r} is narrower than the largest "
-                f"element ({2.0 * self.radius_large_m:.3g} m across)"
+                f"config key 'cave.sector.opening_m' = {self.geometry.opening_m!r}: narrower than the "
+                f"largest element ({2.0 * self.radius_large_m:.3g} m across)"
             )
 
     def section_geometry(self) -> dict[str, float]:
@@ -332,10 +345,12 @@ def deck_values(setup: CaveSetup, files: Mapping[str, str]) -> dict[str, SlotVal
         "draw_months": setup.draw_months,
         "extraction_bottom_m": -r_large,
         "extraction_top_m": setup.extraction_height_m,
-        "zones": Records(tuple(
-            {"k": z.index, "x0": z.x0, "x1": z.x1, "y0": z.y0, "y1": z.y1, "rate": z.rate_kg_per_month}
-            for z in zones
-        )),
+        "zones": Records(
+            tuple(
+                {"k": z.index, "x0": z.x0, "x1": z.x1, "y0": z.y0, "y1": z.y1, "rate": z.rate_kg_per_month}
+                for z in zones
+            )
+        ),
     }
     values.update({name: DeckPath(path) for name, path in files.items()})
     return values

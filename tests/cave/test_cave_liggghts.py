@@ -12,7 +12,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from cavefrag.cave.draw_log import DrawLog, write_draw_log
+from cavefrag.cave.draw_log import DrawLog, read_draw_log, write_draw_log
 from cavefrag.cave.elements import build_histories, frame_sample, inertial_numbers, measured_solid_fraction
 from cavefrag.cave.histories import iter_samples
 from cavefrag.cave.runs import run_draw, run_settle
@@ -238,3 +238,22 @@ def test_back_analysis_recovers_the_generating_xi_of_a_synthetic_set(sector: tup
     assert fit.identifiable
     assert fit.interval_low <= 0.05 <= fit.interval_high
     assert fit.interval_high / fit.interval_low < 3.0
+
+
+def test_unequal_draw_rates_draw_mass_in_proportion(tmp_path: Path) -> None:
+    """Two drawpoints, the second drawn twice as fast: mass drawn ∝ rate, both clocks reach the end."""
+    cfg = tiny_config()
+    cfg["cave"]["sector"].update(drawpoints_x=2)
+    cfg["cave"]["draw"]["rate_factors"] = [1.0, 2.0]
+    cfg["mine"]["report_months"] = [0.5]
+    setup = setup_of(cfg)
+    run_settle(setup, tmp_path, tmp_path / "settle.log")
+    summary = run_draw(setup, tmp_path, tmp_path, tmp_path / "draw.log")
+    log = read_draw_log(tmp_path / "drawn", setup.rates_kg_per_month)
+    mass = log.table.groupby("drawpoint")["mass_kg"].sum()
+    batch = log.table.groupby(["drawpoint", "step"])["mass_kg"].sum().max()
+    months = mass / np.asarray(setup.rates_kg_per_month)
+    assert summary["slowest_month"] >= 0.5
+    assert np.all(months >= 0.5) and np.all(months <= 0.5 + batch / min(setup.rates_kg_per_month))
+    assert mass[1] / mass[0] == pytest.approx(2.0, rel=0.1)
+    assert log.table["month"].max() < 0.5
