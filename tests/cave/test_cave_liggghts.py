@@ -15,6 +15,7 @@ import pytest
 from cavefrag.cave.draw_log import DrawLog, read_draw_log, write_draw_log
 from cavefrag.cave.elements import build_histories, frame_sample, inertial_numbers, measured_solid_fraction
 from cavefrag.cave.histories import iter_samples
+from cavefrag.cave.kinematics import deformation_gradients, shear_strain_increment
 from cavefrag.cave.runs import run_draw, run_settle
 from cavefrag.cave.setup import CaveSetup, draw_params, settle_params
 from cavefrag.cave.stress import element_stress_pa
@@ -257,3 +258,25 @@ def test_unequal_draw_rates_draw_mass_in_proportion(tmp_path: Path) -> None:
     assert np.all(months >= 0.5) and np.all(months <= 0.5 + batch / min(setup.rates_kg_per_month))
     assert mass[1] / mass[0] == pytest.approx(2.0, rel=0.1)
     assert log.table["month"].max() < 0.5
+
+
+def test_strain_of_a_homogeneous_deformation_of_the_real_packing_is_recovered(draw: dict) -> None:
+    """The settled packing of the DEM sheared affinely in x–z (periodic in x, y): F and Γ exact."""
+    frame = sorted((draw["draw_dir"] / "frames").glob("frame_*.bin"), key=lambda p: int(p.stem[6:]))[0]
+    _, sample = frame_sample(frame, DrawLog(pd.DataFrame({"step": [], "mass_kg": []}), (1.0,)))
+    g = draw["setup"].geometry
+    lo, hi = np.array([0.0, 0.0, -10.0]), np.array([g.length_x_m, g.length_y_m, g.top_m + 20.0])
+    gamma = 0.02
+    x0 = sample.positions_m
+    x1 = x0.copy()
+    x1[:, 0] = np.mod(x0[:, 0] + gamma * x0[:, 2], g.length_x_m)  # wrapped like LIGGGHTS positions
+    F, valid = deformation_gradients(x0, x1, lo, hi, (True, True, False), n_neighbours=12)
+    assert valid.mean() > 0.95
+    expected = np.eye(3)
+    expected[0, 2] = gamma
+    np.testing.assert_allclose(F[valid], np.broadcast_to(expected, F[valid].shape), atol=1e-9)
+    green = 0.5 * (expected.T @ expected - np.eye(3))
+    deviator = green - np.trace(green) / 3.0 * np.eye(3)
+    closed_form = np.sqrt(2.0 * np.sum(deviator * deviator))
+    np.testing.assert_allclose(shear_strain_increment(F[valid]), closed_form, rtol=1e-9)
+    assert closed_form == pytest.approx(gamma, rel=1e-3)
