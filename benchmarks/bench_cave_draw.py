@@ -41,7 +41,13 @@ def draw_once(setup: CaveSetup, settle_dir: Path, workdir: Path, cfg: dict, rank
     thresholds = ZoneThresholds(zones["shear_rate_per_month"], zones["speed_m_per_month"])
     start = time.perf_counter()
     log, _, steps = build_histories(
-        setup, workdir, workdir / "histories.h5", thresholds, zones["strain_neighbours"], "bench"
+        setup,
+        workdir,
+        workdir / "histories.h5",
+        thresholds,
+        zones["strain_neighbours"],
+        "bench",
+        strain_interval_months=zones["strain_interval_months"],
     )
     histories_s = time.perf_counter() - start
     write_draw_log(workdir / "draw_log.csv", log)

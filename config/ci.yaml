@@ -27,3 +27,4 @@ shear_cell:           # few particles, short strain, quick compaction
 cave:
   sector: {drawpoints_x: 1, drawpoints_y: 1, column_height_m: 60.0}
   dem: {settle_s: 30.0, ranks: 1}
+  zones: {strain_interval_months: 0.25}

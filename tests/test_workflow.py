@@ -400,3 +400,22 @@ def test_shear_cell_branch_invariants(ci_root):
     )
     for path in (shear / "attrition_vs_strain.png", shear / "stress_study.png"):
         assert matplotlib.image.imread(path)[..., :3].std() > 0.05
+
+
+def test_xi_from_the_shear_cell_reaches_the_cave(ci_root):
+    """`cave.shear_efficiency_xi: from_shear_cell` makes the shear cell's ξ_B an input of the cave."""
+    spec = {"base": CI, "mine": {"name": "ci_xi_b"}, "cave": {"shear_efficiency_xi": "from_shear_cell"}}
+    name = write_overlay(ci_root, "xi_from_cell.yaml", spec)
+    target = "results/ci_xi_b/cave_energies.json"
+    done = snakemake(ci_root, target, "--cores", "2", configfiles=(name,))
+    jobs = re.findall(r"^(?:local)?rule (\w+):", done.stdout + done.stderr, re.M)
+    assert done.returncode == 0 and "attrition_fits" in jobs and not DEM_RULES & set(jobs), done.stderr[
+        -2000:
+    ]
+    energies = json.loads((ci_root / target).read_text())
+    xi_b = json.loads((ci_root / "results" / "ci_xi_b" / "shear_cell" / "xi_b.json").read_text())
+    assert energies["xi"]["source"] == "shear cell study_xi xi_b"
+    assert (
+        energies["xi"]["xi"] == xi_b["study_xi"]["xi_b"]
+        and energies["xi"]["normalisation"] == xi_b["normalisation"]
+    )

@@ -66,6 +66,7 @@ def build_histories(
     thresholds: ZoneThresholds,
     n_neighbours: int,
     config_hash: str,
+    strain_interval_months: float = 0.0,
 ) -> tuple[DrawLog, dict[str, NDArray], list[int]]:
     """Stream every frame of a draw in ``workdir`` into ``histories_path``; returns the draw log, the
     element table and the frame steps."""
@@ -141,15 +142,17 @@ def inertial_numbers(
 ) -> dict[str, float]:
     """Inertial number I = γ̇ d / sqrt(p / ρ_s) of the shearing elements over the sample intervals.
 
-    γ̇ = ΔΓ / Δt_DEM (the DEM's accelerated time), d the mean element diameter, p the mean stress;
+    γ̇ = ΔΓ / Δt_DEM over each strain interval (the DEM's accelerated time), d the mean element
+    diameter, p the mean stress;
     quasi-static flow needs I ≲ 10⁻². Returns the median, 90th percentile and maximum.
     """
     values = []
     diameter = 2.0 * setup.element_radius_m
     for k, (_, sample) in enumerate(iter_samples(histories_path)):
-        if k == 0:
-            continue  # the first sample has no interval before it
-        dt = (steps[k] - steps[k - 1]) * setup.timestep_s
+        start = int(sample["interval_start"][0])
+        if start < 0:
+            continue  # no strain interval closes at this sample
+        dt = (steps[k] - steps[start]) * setup.timestep_s
         shearing = sample["zone"] == SHEARING
         rate = sample["shear_strain_increment"][shearing] / dt
         p = np.maximum(sample["mean_stress_pa"][shearing], 1.0)

@@ -1,14 +1,25 @@
 """Per-element stress–strain histories of the cave DEM, accumulated one sample (frame) at a time.
 
-Over each interval between consecutive samples, for every element present in both (matched by ID):
+Strain is measured over *strain intervals*: from an anchor sample until ``strain_interval_months`` of
+draw have passed (0 = every sample), then the current sample becomes the anchor. Element-scale strain
+between consecutive samples is dominated by non-affine rattling, which a sum of increments piles up
+(on the default sector, Γ of the lowest elements after six months fell from 1.85 with every event
+sampled to 0.52, 0.48 and 0.44 with intervals of 20, 50 and 100 events, ≈ 0.6–3 months); the
+coherent shear of the flow adds up over an interval and is what the shear cell's Γ (plate travel /
+gap) means. An element drawn before its interval closes gets the partial interval from the anchor to
+its last sample. Over each strain interval, for every element in the anchor and the closing sample:
 
-* F from the previous to the current positions, only common elements as neighbours
+* F from the anchor to the current positions, only common elements as neighbours
   (:func:`cavefrag.cave.kinematics.deformation_gradients`); where F is invalid it is I (no strain);
 * dΓ = equivalent shear strain √(2 E_dev:E_dev) of F; gamma = Σ dΓ;
 * stress_gamma_pa = Σ p̄ dΓ ≈ ∫ p dΓ, p̄ the mean over the interval's two samples of the *mean* stress
   p = tr σ/3 (Cauchy, compression positive, :mod:`cavefrag.cave.stress`): the σ of the shear energy
   E = ξσΓ (paper eq. 6) is taken to be the mean stress;
-* zone from dΓ/Δmonth and |u|/Δmonth (:mod:`cavefrag.cave.zones`); Δmonth = 0 adds no time (zone −1).
+* zone from dΓ/Δmonth and |u|/Δmonth over the interval (:mod:`cavefrag.cave.zones`); Δmonth = 0 adds
+  no time (zone −1). A sample's ``shear_strain_increment``, ``valid`` and ``zone`` are those of the
+  interval that closes at it (``interval_start`` = the anchor's sample index, −1 where none closes).
+
+Displacement and path length are summed over consecutive samples.
 
 A new element gets entry_month = the month of the first sample it is in (it entered between samples); an
 element missing from a sample (drawn) stops accumulating; last_month is the last sample it was in.
@@ -59,7 +70,8 @@ ELEMENT_FIELDS: dict[str, tuple[str, type, tuple[int, ...], float]] = {
 }  # fmt: skip
 SAMPLE_UNITS = {"id": "1", "x_m": "m", "y_m": "m", "z_m": "m", "mean_stress_pa": "Pa",
                 "octahedral_shear_stress_pa": "Pa", "shear_strain_increment": "1",
-                "volumetric_strain_increment": "1", "valid": "1", "matched": "1", "zone": "1"}  # fmt: skip
+                "volumetric_strain_increment": "1", "valid": "1", "matched": "1", "zone": "1",
+                "interval_start": "1"}  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -110,6 +122,7 @@ class HistoryAccumulator:
         thresholds: ZoneThresholds,
         n_neighbours: int = 12,
         *,
+        strain_interval_months: float = 0.0,
         attrs: Mapping[str, Any] | None = None,
         config_hash: str,
     ) -> None:
@@ -125,10 +138,13 @@ class HistoryAccumulator:
         self._row: dict[int, int] = {}  # element id → table row
         self._n_samples = 0
         self._prev: dict[str, Any] | None = None
+        self._anchor: dict[str, Any] | None = None
+        self._interval_months = float(checks.non_negative("strain_interval_months", strain_interval_months))
         own = {"config_hash": config_hash, "format_version": FORMAT_VERSION, "solid_fraction": self._phi,
                "n_neighbours": self._k, "strain_measure": STRAIN_MEASURE, "stress_measure": STRESS_MEASURE,
                "zones": ",".join(ZONES), "box_lo_m": self._lo, "box_hi_m": self._hi, "n_samples": 0,
-               "n_elements": 0, "periodic": np.array(self._periodic), **thresholds.as_attrs()}  # fmt: skip
+               "n_elements": 0, "periodic": np.array(self._periodic),
+               "strain_interval_months": self._interval_months, **thresholds.as_attrs()}  # fmt: skip
         clash = sorted(set(own).intersection(attrs or {}))
         if clash:
             raise ValueError(f"attrs may not set the reserved file attributes {clash}")
@@ -207,42 +223,66 @@ class HistoryAccumulator:
         group.attrs["month"] = month
         for name, values in columns.items():
             _dataset(group, name, values, SAMPLE_UNITS[name])
-        self._prev = {"month": month, "ids": ids, "x": x, "p": p}
+        self._prev = {"month": month, "ids": ids, "x": x, "p": p, "index": self._n_samples, "rows": rows}
+        if self._anchor is None or columns["interval_start"][0] >= 0:
+            self._anchor = self._prev
         self._n_samples += 1
 
     def _interval(self, month: float, ids: NDArray, x: NDArray, p: NDArray, rows: NDArray) -> dict:
-        """Accumulate the interval since the previous sample; return the sample's strain columns."""
+        """Path since the previous sample; the strain interval closing here (or the partial intervals of
+        elements that left); return the sample's strain columns."""
         n = ids.size
         out = {"shear_strain_increment": np.zeros(n), "volumetric_strain_increment": np.zeros(n),
                "valid": np.zeros(n, dtype=bool), "matched": np.zeros(n, dtype=bool),
-               "zone": np.full(n, -1, dtype=np.int8)}  # fmt: skip
+               "zone": np.full(n, -1, dtype=np.int8),
+               "interval_start": np.full(1, -1, dtype=np.int64)}  # fmt: skip
         if self._prev is None:
             return out
-        _, ip, ic = np.intersect1d(self._prev["ids"], ids, assume_unique=True, return_indices=True)
-        x0, x1 = self._prev["x"][ip], x[ic]
-        if ic.size > self._k:
+        prev, anchor, t = self._prev, self._anchor, self._table
+        _, ip, ic = np.intersect1d(prev["ids"], ids, assume_unique=True, return_indices=True)
+        u = kinematics.minimum_image(x[ic] - prev["x"][ip], self._hi - self._lo, self._periodic)
+        out["matched"][ic] = True
+        t["displacement_m"][rows[ic]] += u
+        t["path_length_m"][rows[ic]] += np.linalg.norm(u, axis=1)
+        assert anchor is not None
+        if anchor is not prev:  # elements gone since the previous sample: their partial interval
+            left = np.setdiff1d(prev["ids"], ids, assume_unique=True)
+            if left.size:
+                self._strain(anchor, prev, left)
+        if month - anchor["month"] >= self._interval_months:
+            current = {"month": month, "ids": ids, "x": x, "p": p, "rows": rows}
+            _, ic2, dg, vol, ok, codes = self._strain(anchor, current, None)
+            out["shear_strain_increment"][ic2], out["volumetric_strain_increment"][ic2] = dg, vol
+            out["valid"][ic2], out["zone"][ic2] = ok, codes
+            out["interval_start"][0] = anchor["index"]
+        return out
+
+    def _strain(self, start: dict, end: dict, only: NDArray | None) -> tuple:
+        """Accumulate the strain interval ``start`` → ``end`` for the elements in both (or in ``only``)."""
+        common, ia, ie = np.intersect1d(start["ids"], end["ids"], assume_unique=True, return_indices=True)
+        x0, x1 = start["x"][ia], end["x"][ie]
+        if ie.size > self._k:
             f, ok = kinematics.deformation_gradients(x0, x1, self._lo, self._hi, self._periodic, self._k)
         else:  # too few common elements for a neighbourhood: no strain, counted as invalid
-            f, ok = np.broadcast_to(np.eye(3), (ic.size, 3, 3)), np.zeros(ic.size, dtype=bool)
-        dg = kinematics.shear_strain_increment(f)
-        u = kinematics.minimum_image(x1 - x0, self._hi - self._lo, self._periodic)
-        dist = np.linalg.norm(u, axis=1)
-        out["shear_strain_increment"][ic] = dg
-        out["volumetric_strain_increment"][ic] = kinematics.volumetric_strain_increment(f)
-        out["valid"][ic], out["matched"][ic] = ok, True
-        t, r = self._table, rows[ic]
-        t["gamma"][r] += dg
-        t["stress_gamma_pa"][r] += 0.5 * (self._prev["p"][ip] + p[ic]) * dg
+            f, ok = np.broadcast_to(np.eye(3), (ie.size, 3, 3)), np.zeros(ie.size, dtype=bool)
+        dg, vol = kinematics.shear_strain_increment(f), kinematics.volumetric_strain_increment(f)
+        pick = np.ones(ie.size, dtype=bool) if only is None else np.isin(common, only)
+        r = end["rows"][ie][pick]
+        t = self._table
+        t["gamma"][r] += dg[pick]
+        t["stress_gamma_pa"][r] += 0.5 * (start["p"][ia] + end["p"][ie])[pick] * dg[pick]
         t["n_intervals"][r] += 1
-        t["n_invalid_intervals"][r] += ~ok
-        t["displacement_m"][r] += u
-        t["path_length_m"][r] += dist
-        dm = month - self._prev["month"]
+        t["n_invalid_intervals"][r] += ~ok[pick]
+        dm = end["month"] - start["month"]
+        codes = np.full(ie.size, -1, dtype=np.int8)
         if dm > 0.0:
-            out["zone"][ic] = codes = classify_zones(dg / dm, dist / dm, self._thresholds)
+            dist = np.linalg.norm(
+                kinematics.minimum_image(x1 - x0, self._hi - self._lo, self._periodic), axis=1
+            )
+            codes = classify_zones(dg / dm, dist / dm, self._thresholds)
             for code, zone in enumerate(ZONES):
-                t[f"months_{zone}"][r[codes == code]] += dm
-        return out
+                t[f"months_{zone}"][r[codes[pick] == code]] += dm
+        return ia, ie, dg, vol, ok, codes
 
     def close(self) -> dict[str, np.ndarray]:
         """Write ``elements/<name>`` (rows sorted by id), rename the file into place; return the table."""

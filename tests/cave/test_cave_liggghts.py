@@ -57,7 +57,9 @@ def draw(tmp_path_factory: pytest.TempPathFactory) -> dict:
     summary = run_draw(setup, settle_dir, draw_dir, root / "draw.log")
     zones = cfg["cave"]["zones"]
     thresholds = ZoneThresholds(zones["shear_rate_per_month"], zones["speed_m_per_month"])
-    log, table, steps = build_histories(setup, draw_dir, root / "histories.h5", thresholds, 12, "test")
+    log, table, steps = build_histories(
+        setup, draw_dir, root / "histories.h5", thresholds, 12, "test", zones["strain_interval_months"]
+    )
     write_draw_log(root / "draw_log.csv", log)
     return {
         "cfg": cfg, "setup": setup, "settle": settle, "summary": summary, "log": log, "table": table,
@@ -119,7 +121,9 @@ def isolated(tmp_path_factory: pytest.TempPathFactory) -> dict:
     run_draw(setup, root, root, root / "draw.log")
     zones = cfg["cave"]["zones"]
     thresholds = ZoneThresholds(zones["shear_rate_per_month"], zones["speed_m_per_month"])
-    log, table, _ = build_histories(setup, root, root / "histories.h5", thresholds, 12, "test")
+    log, table, _ = build_histories(
+        setup, root, root / "histories.h5", thresholds, 12, "test", zones["strain_interval_months"]
+    )
     return {"setup": setup, "settle": settle, "log": log, "table": table}
 
 

@@ -256,3 +256,27 @@ def test_exception_in_with_block_aborts(tmp_path):
             acc.add(sample)
     with h5py.File(path, "r") as h5:
         assert h5.attrs["n_elements"] == len(ids) and len(h5["samples"]) == 3
+
+
+def test_strain_interval_measures_the_whole_interval_and_the_partial_one_of_a_drawn_element(tmp_path):
+    """With a 3-month strain interval the two 0.05 shears make one interval of γ = 0.1 (not two of
+    0.05); an element drawn after sample 1 gets its partial interval 0 → 1."""
+    ids, radius, positions, lo, hi = scene()
+    everyone, gone = np.arange(len(ids)), np.arange(1, len(ids))
+    samples = [make_sample(MONTHS[0], ids, positions[0], radius, 1e6, rows=everyone),
+               make_sample(MONTHS[1], ids, positions[1], radius, 1e6, rows=everyone),
+               make_sample(MONTHS[2], ids, positions[2], radius, 1e6, rows=gone)]  # fmt: skip
+    acc = HistoryAccumulator(tmp_path / "h.h5", lo, hi, CAVE, PHI, SHEARING, strain_interval_months=3.0,
+                             config_hash="abc")  # fmt: skip
+    for sample in samples:
+        acc.add(sample)
+    table = acc.close()
+    whole = 2 * GAMMA * math.sqrt(1.0 + (2 * GAMMA) ** 2 / 3.0)
+    drawn = table["id"] == ids[0]
+    np.testing.assert_allclose(table["gamma"][~drawn], whole, rtol=1e-9)
+    np.testing.assert_allclose(table["gamma"][drawn], D_GAMMA, rtol=1e-9)
+    np.testing.assert_allclose(table["stress_gamma_pa"][~drawn], 1e6 * whole, rtol=1e-9)
+    np.testing.assert_allclose(table["months_shearing"][~drawn], 3.0)
+    np.testing.assert_allclose(table["months_shearing"][drawn], 1.5)
+    starts = [int(data["interval_start"][0]) for _, data in iter_samples(tmp_path / "h.h5")]
+    assert starts == [-1, -1, 0]

@@ -328,6 +328,7 @@ properties:
           shear_rate_per_month: {type: number, exclusiveMinimum: 0, maximum: 1000, default: 0.5, description: "shearing (IMZ edge) when the shear strain rate is at least this (1/month)"}
           speed_m_per_month: {type: number, exclusiveMinimum: 0, maximum: 1.0e+4, default: 2.0, description: "otherwise plug flow when moving at least this fast, else stagnant (m/month)"}
           strain_neighbours: {type: integer, minimum: 6, maximum: 64, default: 12, description: "neighbours in each element's least-squares deformation gradient (-)"}
+          strain_interval_months: {type: number, minimum: 0, maximum: 24, default: 1.0, description: "strain is measured over intervals of this much draw (month; 0 = between consecutive samples): summing sample-to-sample strain piles up the elements' non-affine rattling (docs/cave.md §3)"}
       nominal:
         type: object
         additionalProperties: false

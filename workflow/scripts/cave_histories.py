@@ -22,6 +22,7 @@ log_table, table, steps = build_histories(
     thresholds,
     zones["strain_neighbours"],
     snakemake.params.config_hash,
+    strain_interval_months=zones["strain_interval_months"],
 )
 write_draw_log(snakemake.output.draw_log, log_table)
 ids = set(table["id"].tolist())
