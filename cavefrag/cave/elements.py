@@ -99,6 +99,7 @@ def build_histories(
                     solid_fraction,
                     thresholds,
                     n_neighbours,
+                    strain_interval_months=strain_interval_months,
                     attrs=attrs,
                     config_hash=config_hash,
                 )
