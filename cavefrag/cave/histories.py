@@ -52,7 +52,8 @@ STRAIN_MEASURE = (
     "of F, the least-squares deformation gradient of the element's nearest neighbours (I if ill-conditioned)"
 )
 STRESS_MEASURE = (
-    "stress_gamma_pa: sum over intervals of the mean stress tr(sigma)/3, averaged over the interval's two "
+    "stress_gamma_pa: sum over intervals of the mean stress tr(sigma)/3 (negative values, i.e. tension "
+    "from missing wall contacts or collisions, count as 0), averaged over the interval's two "
     "samples, times the strain increment; sigma = -s phi / (4/3 pi R^3), compression positive, s stress/atom"
 )
 
@@ -270,7 +271,8 @@ class HistoryAccumulator:
         r = end["rows"][ie][pick]
         t = self._table
         t["gamma"][r] += dg[pick]
-        t["stress_gamma_pa"][r] += 0.5 * (start["p"][ia] + end["p"][ie])[pick] * dg[pick]
+        compression = np.maximum(0.5 * (start["p"][ia] + end["p"][ie]), 0.0)  # no tension in rock fill
+        t["stress_gamma_pa"][r] += compression[pick] * dg[pick]
         t["n_intervals"][r] += 1
         t["n_invalid_intervals"][r] += ~ok[pick]
         dm = end["month"] - start["month"]

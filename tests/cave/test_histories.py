@@ -280,3 +280,12 @@ def test_strain_interval_measures_the_whole_interval_and_the_partial_one_of_a_dr
     np.testing.assert_allclose(table["months_shearing"][drawn], 1.5)
     starts = [int(data["interval_start"][0]) for _, data in iter_samples(tmp_path / "h.h5")]
     assert starts == [-1, -1, 0]
+
+
+def test_tension_adds_no_shear_work(tmp_path):
+    """A mean stress < 0 (an element pulled by missing wall contacts) counts as 0 in ∫σ dΓ."""
+    ids, radius, positions, _, _ = scene()
+    samples = [make_sample(month, ids, x, radius, -2e5) for month, x in zip(MONTHS, positions, strict=True)]
+    table = accumulate(tmp_path / "t.h5", samples)
+    assert np.all(table["gamma"] > 0.0)
+    np.testing.assert_array_equal(table["stress_gamma_pa"], 0.0)
