@@ -44,7 +44,7 @@ class ElementLoading:
 
     @classmethod
     def uniform(cls, n_elements: int, **values: float) -> ElementLoading:
-        """The same loading for ``n_elements`` elements (the nominal placeholder path)."""
+        """The same loading for ``n_elements`` elements (the nominal quick-look path)."""
         return cls(**{k: np.full(n_elements, float(v)) for k, v in values.items()})
 
 
@@ -77,7 +77,7 @@ class CaveMaterial:
 
 
 def nominal_loading(cave: Mapping[str, Any]) -> ElementLoading:
-    """PLACEHOLDER: one element loaded by the ``cave`` section's nominal path (until the cave DEM runs)."""
+    """Quick look (``cave.loading: nominal``): one element loaded by the ``cave.nominal`` path."""
     nominal = cave["nominal"]
     return ElementLoading.uniform(
         1,
