@@ -40,9 +40,9 @@ class DrawLog:
 
     def sector_month_before(self, steps: NDArray[np.int64]) -> NDArray[np.float64]:
         """Sector clock at each step, before that step's extraction: mass drawn earlier / total rate."""
-        order = np.sort(self.table["step"].to_numpy())
-        cumulative = np.concatenate([[0.0], np.cumsum(self.table.sort_values("step")["mass_kg"].to_numpy())])
-        index = np.searchsorted(order, np.asarray(steps), side="left")
+        by_step = self.table.sort_values("step", kind="stable")
+        cumulative = np.concatenate([[0.0], np.cumsum(by_step["mass_kg"].to_numpy())])
+        index = np.searchsorted(by_step["step"].to_numpy(), np.asarray(steps), side="left")
         return cumulative[index] / sum(self.rates_kg_per_month)
 
 
