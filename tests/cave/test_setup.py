@@ -1,0 +1,51 @@
+"""Cave setup from config: air gap against months, drawpoint rates, the DEM opening and timestep."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from cavefrag.cave.geometry import drawbell_floor, gates, horizontal_projected_area_m2, normals
+from cavefrag.cave.setup import (
+    DAYS_PER_MONTH,
+    MIN_OPENING_DIAMETERS,
+    CaveSetup,
+    air_gap_at,
+    draw_params,
+    settle_params,
+)
+from cavefrag.config import load_config
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+def test_air_gap_is_constant_or_linear_in_the_table_and_constant_beyond():
+    np.testing.assert_array_equal(air_gap_at([0.0, 5.0], 20.0, None), [20.0, 20.0])
+    table = {"months": [0.0, 12.0], "height_m": [40.0, 60.0]}
+    np.testing.assert_allclose(air_gap_at([0.0, 3.0, 12.0, 30.0], 20.0, table), [40.0, 45.0, 60.0, 60.0])
+
+
+def test_default_sector_rates_opening_and_timestep():
+    cfg = load_config(REPO / "config" / "config.yaml")
+    cfg["cave"]["draw"]["rate_factors"] = [1.0, 2.0, 1.0, 0.5]
+    setup = CaveSetup.from_config(settle_params(cfg), draw_params(cfg))
+    rate = cfg["mine"]["draw_rate_t_per_day"] * 1000.0 * DAYS_PER_MONTH
+    np.testing.assert_allclose(setup.rates_kg_per_month, [rate, 2 * rate, rate, 0.5 * rate])
+    assert setup.mine_opening_m == 4.5
+    assert setup.geometry.opening_m == pytest.approx(MIN_OPENING_DIAMETERS * 2 * setup.radius_large_m)
+    assert setup.timestep_s == pytest.approx(0.05 * setup.time_limits_s()["linear contact time"])
+    assert "ranks" not in settle_params(cfg)["cave"]["dem"]
+
+
+def test_drawbell_floor_and_gates_cover_the_footprint_with_upward_normals():
+    cfg = load_config(REPO / "config" / "config.yaml")
+    setup = CaveSetup.from_config(settle_params(cfg))
+    g = setup.geometry
+    floor, closed = drawbell_floor(g, setup.radius_large_m), gates(g)
+    total = horizontal_projected_area_m2(floor) + horizontal_projected_area_m2(closed)
+    assert total == pytest.approx(g.footprint_m2, rel=1e-12)
+    assert np.all(normals(floor)[:, 2] > 0.0) and np.all(normals(closed)[:, 2] == 1.0)
+    with pytest.raises(ValueError, match="leaves no drawbell slope"):
+        drawbell_floor(g, 0.5 * (g.spacing_x_m - g.opening_m))
