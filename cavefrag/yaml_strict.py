@@ -14,6 +14,8 @@ from typing import Any
 
 import yaml
 
+from cavefrag.textfiles import read_utf8
+
 _MERGE_TAG = "tag:yaml.org,2002:merge"
 
 
@@ -24,18 +26,8 @@ class StrictYAMLError(ValueError):
 def read_yaml_strict(path: str | Path) -> Any:
     """The document in ``path`` (``None`` if empty); :class:`StrictYAMLError` with a one-line message."""
     path = Path(path)
-    try:
-        data = path.read_bytes()
-    except OSError as exc:
-        raise StrictYAMLError(f"cannot read config {path}: {exc.strerror or exc}") from exc
-    try:
-        text = data.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        raise StrictYAMLError(
-            f"cannot read config {path}: not UTF-8 at byte {exc.start} "
-            f"(0x{data[exc.start]:02x}, {exc.reason}); save the file as UTF-8"
-        ) from exc
-    loader = yaml.SafeLoader(text.removeprefix("\ufeff"))
+    text = read_utf8(path, "config", StrictYAMLError)
+    loader = yaml.SafeLoader(text)
     try:
         node = loader.get_single_node()
         if node is None:

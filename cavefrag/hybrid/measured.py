@@ -26,6 +26,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from cavefrag.resources import REPO_ROOT, repository_file
 from cavefrag.tables import atomic_write_text
+from cavefrag.textfiles import read_utf8
 
 MEASURED_SCHEMA_PATH = REPO_ROOT / "workflow" / "schemas" / "measured_psd.schema.yaml"
 MIN_ROWS = 3
@@ -151,14 +152,7 @@ def _split(line: str) -> list[str]:
 def read_measured_psd(path: str | Path) -> MeasuredPSD:
     """Read and check a measured-PSD CSV (module doc); sizes returned decreasing."""
     path = Path(path)
-    try:
-        data = path.read_bytes()
-    except OSError as exc:
-        raise ValueError(f"cannot read measured PSD {path}: {exc.strerror or exc}") from exc
-    try:
-        text = data.decode("utf-8").removeprefix("\ufeff")
-    except UnicodeDecodeError as exc:
-        raise ValueError(f"{path}: not UTF-8 at byte {exc.start}; save the file as UTF-8") from exc
+    text = read_utf8(path, "measured PSD")
     if not text.strip():
         raise ValueError(f"{path}: the file is empty; expected a header 'size_m,passing' and rows")
     comments: list[str] = []

@@ -183,5 +183,5 @@ def test_missing_file_and_non_utf8(tmp_path):
         read_measured_psd(tmp_path / "nope.csv")
     path = tmp_path / "latin.csv"
     path.write_bytes(b"# caf\xe9\n" + GOOD.encode())
-    with pytest.raises(ValueError, match=r"latin\.csv: not UTF-8 at byte 5"):
+    with pytest.raises(ValueError, match=r"latin\.csv: not UTF-8 at byte 5 \(0x"):
         read_measured_psd(path)
