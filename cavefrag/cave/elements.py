@@ -24,17 +24,22 @@ from cavefrag.cave.draw_log import DrawLog, read_draw_log
 from cavefrag.cave.histories import HistoryAccumulator, Sample, iter_samples
 from cavefrag.cave.setup import FRAME_COLUMNS, CaveSetup, air_gap_at
 from cavefrag.cave.zones import SHEARING, ZoneThresholds
-from cavefrag.liggghts.dumps import dump_files, read_dump_file
+from cavefrag.liggghts.dumps import DumpFrame, dump_files, read_dump_file
 
 STRESS_COLUMNS = tuple(f"c_sa[{k}]" for k in range(1, 7))
 
 
-def frame_sample(path: Path, log: DrawLog) -> tuple[int, Sample]:
-    """The one frame of ``path`` as a :class:`Sample` (and its step)."""
+def read_frame(path: Path) -> DumpFrame:
+    """The one frame of a sampled-frame file."""
     frames = read_dump_file(path, FRAME_COLUMNS)
     if len(frames) != 1:
         raise ValueError(f"{path}: expected one frame, found {len(frames)}")
-    frame = frames[0]
+    return frames[0]
+
+
+def frame_sample(path: Path, log: DrawLog, frame: DumpFrame | None = None) -> tuple[int, Sample]:
+    """The one frame of ``path`` (or ``frame``, already read from it) as a :class:`Sample`, and its step."""
+    frame = read_frame(path) if frame is None else frame
     month = float(log.sector_month_before(np.array([frame.step]))[0])
     return frame.step, Sample(
         month=month,
@@ -81,9 +86,10 @@ def build_histories(
     accumulator = None
     try:
         for path in paths:
-            step, sample = frame_sample(path, log)
+            frame = read_frame(path)
+            step, sample = frame_sample(path, log, frame)
             if accumulator is None:
-                box = read_dump_file(path, FRAME_COLUMNS)[0].box_m
+                box = frame.box_m
                 solid_fraction = measured_solid_fraction(sample, setup)
                 attrs = {
                     "timestep_s": setup.timestep_s,
