@@ -17,6 +17,7 @@ include: "workflow/rules/comminution.smk"
 include: "workflow/rules/cave.smk"
 include: "workflow/rules/shear_cell.smk"
 include: "workflow/rules/reports.smk"
+include: "workflow/rules/studies.smk"
 
 
 rule all:

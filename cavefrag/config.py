@@ -37,6 +37,7 @@ from cavefrag.comminution.circuit import build_flowsheet
 from cavefrag.comminution.compression import HardinParameters
 from cavefrag.config_checks import MAX_SIZE_CLASSES, RESERVED_STAGES, size_class_count
 from cavefrag.resources import SCHEMA_PATH, repository_file
+from cavefrag.studies.settings import check_study_settings
 from cavefrag.yaml_strict import StrictYAMLError, read_yaml_strict
 
 NO_CONFIGFILE = (
@@ -195,6 +196,7 @@ def check_semantics(cfg: Mapping[str, Any]) -> None:
     _built("circuit.devices", config_checks.check_device_names, cfg["circuit"]["devices"])
     _built("circuit.devices", build_flowsheet, cfg["circuit"]["devices"], ore)
     _built("attrition", config_checks.check_input_files, cfg)
+    _built("speed_accuracy", check_study_settings, cfg)
 
 
 def _built(key: str, build: Callable[..., T], *args: Any) -> T:

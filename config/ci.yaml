@@ -28,3 +28,15 @@ cave:
   sector: {drawpoints_x: 1, drawpoints_y: 1, column_height_m: 60.0}
   dem: {settle_s: 30.0, ranks: 1}
   zones: {strain_interval_months: 0.25}
+
+speed_accuracy:       # `snakemake speed_accuracy --configfile config/ci.yaml`: two values a knob, tiny runs
+  shear_cell: {particles: [150], timestep_fraction: [0.05], sample_every_steps: [25], strain_target: [1.0], kn_n_per_m: [3000.0]}
+  cave:
+    sector: {column_height_m: 30.0}
+    report_months: [0.5, 1.0]
+    element_radius_m: [1.25]
+    event_steps: [200]
+    sample_every_events: [2]
+    strain_interval_months: [0.5]
+    column_height_m: [40.0]
+  comminution: {size_ratio: [2.8284271247461903], energy_bins: [8, 64]}

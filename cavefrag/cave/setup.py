@@ -214,6 +214,15 @@ class CaveSetup:
                 f"config key 'cave.sector.opening_m' = {self.geometry.opening_m!r}: narrower than the "
                 f"largest element ({2.0 * self.radius_large_m:.3g} m across)"
             )
+        slope_m = 0.5 * (min(self.geometry.spacing_x_m, self.geometry.spacing_y_m) - self.geometry.opening_m)
+        if self.radius_large_m >= slope_m:
+            raise ValueError(
+                f"config key 'cave.sector.element_radius_m' = {self.element_radius_m!r}: the DEM opening "
+                f"({self.geometry.opening_m:.3g} m, at least {MIN_OPENING_DIAMETERS} element diameters) and "
+                f"the apex-pillar strips (one element radius) leave no drawbell slope at a drawpoint "
+                f"spacing of {min(self.geometry.spacing_x_m, self.geometry.spacing_y_m):.3g} m; use smaller "
+                "elements or a wider spacing"
+            )
 
     def section_geometry(self) -> dict[str, float]:
         """What the section charts draw: the drawpoint grid, the DEM's drawbell and the element size."""

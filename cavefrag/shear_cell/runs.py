@@ -217,6 +217,21 @@ def read_shear_run(setup: ShearCellSetup, workdir: str | Path, start_step: int) 
     )
 
 
+READ_BYTES_PER_PARTICLE_SAMPLE = 800
+"""Peak memory of :func:`read_shear_run` per particle and sample (B): every atom and contact frame is
+held at once (measured: 4.5 GB for 1500 particles × 3760 samples)."""
+
+COMPACTED_GAP_OVER_FILL = 0.37
+"""Compacted gap / loose fill height (:meth:`ShearCellSetup.fill_height_m`), measured on the default
+cell at 24.8 kPa (9.35 mm / 25.3 mm): for estimates before the compaction has run."""
+
+
+def expected_read_memory_mb(setup: ShearCellSetup) -> float:
+    """Estimated peak memory (MB) of reading the shear run's dumps, before anything runs."""
+    samples = setup.shear_steps(COMPACTED_GAP_OVER_FILL * setup.fill_height_m()) / setup.sample_every_steps
+    return READ_BYTES_PER_PARTICLE_SAMPLE * setup.particles * samples / 1.0e6
+
+
 def servo_error(history: ShearHistory, sigma_n_pa: float) -> float:
     """Relative error of the mean σ_N held by the servo during shear."""
     return float(abs(history.sigma_n_pa.mean() - sigma_n_pa) / sigma_n_pa)

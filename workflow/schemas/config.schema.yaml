@@ -28,6 +28,21 @@ $defs:
     minItems: 2
     maxItems: 200
     items: {type: number, exclusiveMinimum: 0, maximum: 20}
+  study_numbers:
+    type: array
+    description: values of one knob to run (its unit is the config key's)
+    maxItems: 12
+    items: {type: number, exclusiveMinimum: 0, maximum: 1.0e+12}
+  study_integers:
+    type: array
+    description: values of one knob to run
+    maxItems: 12
+    items: {type: integer, minimum: 1, maximum: 100000000}
+  study_fractions:
+    type: array
+    description: values of one knob to run (-)
+    maxItems: 12
+    items: {type: number, exclusiveMinimum: 0, maximum: 1}
   device:
     type: object
     description: >
@@ -471,3 +486,60 @@ properties:
       timestep_fraction: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.1, description: "automatic timestep as a fraction of the critical time (-)"}
       slip_tolerance: {type: number, minimum: 0, maximum: 0.5, default: 1.0e-3, description: "a contact slides when K_t|history| ≥ (1 − tol) μ|F_n| (-)"}
       compaction_tolerance: {type: number, exclusiveMinimum: 0, maximum: 0.5, default: 0.01, description: "the compacted sample is steady when, over the last quarter of a hold, the mean σ_N is within this fraction of the target and the gap drifts by less than this fraction between the window's halves (-)"}
+
+  speed_accuracy:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: >
+      `snakemake speed_accuracy`: convergence of each numerical knob, one at a time around this
+      config's values, against the finest value listed (the reference); every setting is a cached
+      job (docs/speed_accuracy.md). Lists name the values to run; this config's own value is always
+      added.
+    properties:
+      budget:
+        type: object
+        additionalProperties: false
+        default: {}
+        description: the error a default may have against the fine reference
+        properties:
+          omega_hat: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.02, description: "relative error of ω̂ (-)"}
+          passing_pp: {type: number, exclusiveMinimum: 0, maximum: 100, default: 2.0, description: "passing at any sieve (percentage points)"}
+          p50_p80: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.05, description: "relative error of P50 and of P80 (-)"}
+      shear_cell:
+        type: object
+        additionalProperties: false
+        default: {}
+        description: shear-cell knobs, each run at one σ_N and fitted at one ξ
+        properties:
+          sigma_n_pa: {type: number, exclusiveMinimum: 0, maximum: 1.0e+8, default: 24800.0, description: "normal stress of every run (Pa)"}
+          xi: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.1, description: "ξ of the ω̂ fit (-)"}
+          particles: {$ref: "#/$defs/study_integers", default: [500, 1000, 3000]}
+          timestep_fraction: {$ref: "#/$defs/study_fractions", default: [0.2, 0.05]}
+          sample_every_steps: {$ref: "#/$defs/study_integers", default: [200, 100, 25]}
+          strain_target: {$ref: "#/$defs/study_numbers", default: [6.25, 12.5, 50.0]}
+          kn_n_per_m: {$ref: "#/$defs/study_numbers", default: [375.0, 750.0, 3000.0, 6000.0]}
+      cave:
+        type: object
+        additionalProperties: false
+        default: {}
+        description: cave knobs, on a study sector (the mine's sector with `sector` replacing its keys)
+        properties:
+          sector:
+            type: object
+            default: {drawpoints_x: 1, drawpoints_y: 1, column_height_m: 100.0}
+            description: "keys of cave.sector replaced for every cave setting (validated as cave.sector)"
+          report_months: {type: array, minItems: 1, maxItems: 4, items: {type: number, exclusiveMinimum: 0, maximum: 120}, default: [6.0, 12.0], description: "window ends compared (month)"}
+          element_radius_m: {$ref: "#/$defs/study_numbers", default: [1.25, 1.0]}
+          event_steps: {$ref: "#/$defs/study_integers", default: [100, 200, 800, 1600]}
+          sample_every_events: {$ref: "#/$defs/study_integers", default: [2, 4, 8]}
+          strain_interval_months: {$ref: "#/$defs/study_numbers", default: [0.25, 0.5, 2.0]}
+          column_height_m: {$ref: "#/$defs/study_numbers", default: [50.0, 200.0]}
+      comminution:
+        type: object
+        additionalProperties: false
+        default: {}
+        description: comminution knobs, on this mine's cave histories
+        properties:
+          size_ratio: {$ref: "#/$defs/study_numbers", default: [2.0, 1.189207115002721]}
+          energy_bins: {$ref: "#/$defs/study_integers", default: [8, 16, 32, 64, 128, 256]}

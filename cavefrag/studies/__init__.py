@@ -1,0 +1,1 @@
+"""Convergence (speed against accuracy), uncertainty and sensitivity studies."""

@@ -1,0 +1,245 @@
+# Speed against accuracy (`snakemake speed_accuracy`, DESIGN §10): every numerical knob, one at a time
+# around this mine's values, each setting a cached job. DEM runs are keyed by the hashes of exactly
+# what they read, as in the main workflow, under results/speed_accuracy/ (shared by mines); the
+# tables and charts are per mine.
+from cavefrag.shear_cell.runs import expected_read_memory_mb
+from cavefrag.shear_cell.setup import ShearCellSetup
+from cavefrag.studies.settings import KNOBS, study_settings
+
+SA_DIR = "results/speed_accuracy"
+SA_RESULTS = f"{RESULTS}/speed_accuracy"
+SA = config["speed_accuracy"]
+
+SA_SHEAR = study_settings(config, "shear_cell")
+SA_SHEAR_DEM = {config_hash(dem_params(s.config)): dem_params(s.config) for s in SA_SHEAR}
+SA_SHEAR_HASHES = [config_hash(dem_params(s.config)) for s in SA_SHEAR]
+SA_SIGMA = f"{round(SA['shear_cell']['sigma_n_pa']):d}"
+
+
+def sa_shear_file(shear_hash, name):
+    return f"{SA_DIR}/shear_cell/dem_{shear_hash}/sigma_{SA_SIGMA}Pa/{name}"
+
+
+SA_CAVE = study_settings(config, "cave")
+SA_CAVE_KEYS = []  # (settle hash, draw hash, histories hash) per setting
+SA_CAVE_PARAMS = {}  # hash -> what that rule reads
+for _s in SA_CAVE:
+    _settle, _draw, _zones = settle_params(_s.config), draw_params(_s.config), dict(_s.config["cave"]["zones"])
+    _keys = (
+        config_hash(_settle),
+        config_hash({"settle": _settle, "draw": _draw}),
+        config_hash({"draw": config_hash({"settle": _settle, "draw": _draw}), "zones": _zones}),
+    )
+    SA_CAVE_KEYS.append(_keys)
+    SA_CAVE_PARAMS[_keys[0]] = {"settle": _settle}
+    SA_CAVE_PARAMS[_keys[1]] = {"settle": _settle, "draw": _draw}
+    SA_CAVE_PARAMS[_keys[2]] = {"settle": _settle, "draw": _draw, "zones": _zones}
+SA_CAVE_SETTLE = "{SA_DIR}/cave/settle_{settle_hash}"
+SA_CAVE_DRAW = SA_CAVE_SETTLE + "/draw_{draw_hash}"
+SA_CAVE_HISTORIES = SA_CAVE_DRAW + "/histories_{histories_hash}"
+
+
+def sa_cave_file(keys, pattern, name):
+    return (pattern + "/" + name).format(
+        SA_DIR=SA_DIR, settle_hash=keys[0], draw_hash=keys[1], histories_hash=keys[2]
+    )
+
+
+def sa_cave_inputs(name):
+    """One file per cave setting: ``name`` in its histories folder, or a benchmark of its chain."""
+    pattern = {"settle_benchmark.tsv": SA_CAVE_SETTLE, "draw_benchmark.tsv": SA_CAVE_DRAW}.get(
+        name, SA_CAVE_HISTORIES
+    )
+    return [sa_cave_file(k, pattern, name) for k in SA_CAVE_KEYS]
+
+
+wildcard_constraints:
+    shear_hash="[0-9a-f]+",
+    settle_hash="[0-9a-f]+",
+    draw_hash="[0-9a-f]+",
+    histories_hash="[0-9a-f]+",
+
+
+rule study_shear_compact:
+    output:
+        restart=f"{SA_DIR}/shear_cell/dem_{{shear_hash}}/sigma_{{sigma}}Pa/compacted.restart",
+        summary=f"{SA_DIR}/shear_cell/dem_{{shear_hash}}/sigma_{{sigma}}Pa/compact.json",
+    params:
+        dem=lambda wc: SA_SHEAR_DEM[wc.shear_hash],
+    log:
+        f"logs/speed_accuracy/shear_cell/dem_{{shear_hash}}/compact_{{sigma}}Pa.log",
+    benchmark:
+        f"{SA_DIR}/shear_cell/dem_{{shear_hash}}/sigma_{{sigma}}Pa/compact_benchmark.tsv"
+    threads: DEM_RANKS
+    conda:
+        "../envs/cavefrag.yaml"
+    script:
+        "../scripts/shear_compact.py"
+
+
+rule study_shear_run:
+    input:
+        restart=f"{SA_DIR}/shear_cell/dem_{{shear_hash}}/sigma_{{sigma}}Pa/compacted.restart",
+        summary=f"{SA_DIR}/shear_cell/dem_{{shear_hash}}/sigma_{{sigma}}Pa/compact.json",
+    output:
+        history=f"{SA_DIR}/shear_cell/dem_{{shear_hash}}/sigma_{{sigma}}Pa/history.h5",
+        summary=f"{SA_DIR}/shear_cell/dem_{{shear_hash}}/sigma_{{sigma}}Pa/shear.json",
+    params:
+        dem=lambda wc: SA_SHEAR_DEM[wc.shear_hash],
+        config_hash=lambda wc: wc.shear_hash,
+    log:
+        f"logs/speed_accuracy/shear_cell/dem_{{shear_hash}}/shear_{{sigma}}Pa.log",
+    benchmark:
+        f"{SA_DIR}/shear_cell/dem_{{shear_hash}}/sigma_{{sigma}}Pa/shear_benchmark.tsv"
+    threads: DEM_RANKS
+    resources:
+        mem_mb=lambda wc: round(500 + expected_read_memory_mb(ShearCellSetup.from_config(SA_SHEAR_DEM[wc.shear_hash]))),
+    conda:
+        "../envs/cavefrag.yaml"
+    script:
+        "../scripts/shear_run.py"
+
+
+rule speed_accuracy_shear:
+    input:
+        histories=[sa_shear_file(h, "history.h5") for h in SA_SHEAR_HASHES],
+        compact_benchmarks=[sa_shear_file(h, "compact_benchmark.tsv") for h in SA_SHEAR_HASHES],
+        shear_benchmarks=[sa_shear_file(h, "shear_benchmark.tsv") for h in SA_SHEAR_HASHES],
+    output:
+        table=f"{SA_RESULTS}/shear_cell.csv",
+        chart=report(
+            f"{SA_RESULTS}/shear_cell.png",
+            caption="../report/speed_accuracy.rst",
+            category="Speed and accuracy",
+        ),
+    params:
+        settings=SA_SHEAR,
+        hashes=SA_SHEAR_HASHES,
+        xi=SA["shear_cell"]["xi"],
+        kn_scale_n_per_m=config["shear_cell"]["kn_n_per_m"],
+        normalisation=config["attrition"]["normalisation"],
+        budget=SA["budget"],
+    log:
+        f"{LOGS}/speed_accuracy/shear_cell.log",
+    benchmark:
+        f"{SA_RESULTS}/benchmarks/shear_cell.tsv"
+    threads: 1
+    conda:
+        "../envs/cavefrag.yaml"
+    script:
+        "../scripts/speed_accuracy_shear.py"
+
+
+rule study_cave_settle:
+    output:
+        restart=f"{SA_DIR}/cave/settle_{{settle_hash}}/settled.restart",
+        summary=f"{SA_DIR}/cave/settle_{{settle_hash}}/settle.json",
+    params:
+        settle=lambda wc: SA_CAVE_PARAMS[wc.settle_hash]["settle"],
+        config_hash=lambda wc: wc.settle_hash,
+    log:
+        f"logs/speed_accuracy/cave/settle_{{settle_hash}}/settle.log",
+    benchmark:
+        f"{SA_DIR}/cave/settle_{{settle_hash}}/settle_benchmark.tsv"
+    threads: CAVE_RANKS
+    conda:
+        "../envs/cavefrag.yaml"
+    script:
+        "../scripts/cave_settle.py"
+
+
+rule study_cave_draw:
+    input:
+        restart=f"{SA_DIR}/cave/settle_{{settle_hash}}/settled.restart",
+        settle=f"{SA_DIR}/cave/settle_{{settle_hash}}/settle.json",
+    output:
+        summary=f"{SA_DIR}/cave/settle_{{settle_hash}}/draw_{{draw_hash}}/draw.json",
+        frames=directory(f"{SA_DIR}/cave/settle_{{settle_hash}}/draw_{{draw_hash}}/frames"),
+        drawn=directory(f"{SA_DIR}/cave/settle_{{settle_hash}}/draw_{{draw_hash}}/drawn"),
+    params:
+        settle=lambda wc: SA_CAVE_PARAMS[wc.draw_hash]["settle"],
+        draw=lambda wc: SA_CAVE_PARAMS[wc.draw_hash]["draw"],
+        config_hash=lambda wc: wc.draw_hash,
+    log:
+        f"logs/speed_accuracy/cave/settle_{{settle_hash}}/draw_{{draw_hash}}.log",
+    benchmark:
+        f"{SA_DIR}/cave/settle_{{settle_hash}}/draw_{{draw_hash}}/draw_benchmark.tsv"
+    threads: CAVE_RANKS
+    conda:
+        "../envs/cavefrag.yaml"
+    script:
+        "../scripts/cave_draw.py"
+
+
+rule study_cave_histories:
+    input:
+        draw=f"{SA_DIR}/cave/settle_{{settle_hash}}/draw_{{draw_hash}}/draw.json",
+        frames=f"{SA_DIR}/cave/settle_{{settle_hash}}/draw_{{draw_hash}}/frames",
+        drawn=f"{SA_DIR}/cave/settle_{{settle_hash}}/draw_{{draw_hash}}/drawn",
+    output:
+        histories=f"{SA_DIR}/cave/settle_{{settle_hash}}/draw_{{draw_hash}}/histories_{{histories_hash}}/histories.h5",
+        draw_log=f"{SA_DIR}/cave/settle_{{settle_hash}}/draw_{{draw_hash}}/histories_{{histories_hash}}/draw_log.csv",
+        summary=f"{SA_DIR}/cave/settle_{{settle_hash}}/draw_{{draw_hash}}/histories_{{histories_hash}}/histories.json",
+    params:
+        settle=lambda wc: SA_CAVE_PARAMS[wc.histories_hash]["settle"],
+        draw=lambda wc: SA_CAVE_PARAMS[wc.histories_hash]["draw"],
+        zones=lambda wc: SA_CAVE_PARAMS[wc.histories_hash]["zones"],
+        config_hash=lambda wc: wc.histories_hash,
+    log:
+        f"logs/speed_accuracy/cave/settle_{{settle_hash}}/draw_{{draw_hash}}/histories_{{histories_hash}}.log",
+    benchmark:
+        f"{SA_DIR}/cave/settle_{{settle_hash}}/draw_{{draw_hash}}/histories_{{histories_hash}}/histories_benchmark.tsv"
+    threads: 1
+    conda:
+        "../envs/cavefrag.yaml"
+    script:
+        "../scripts/cave_histories.py"
+
+
+rule speed_accuracy_cave:
+    input:
+        primary=psd_csv(PRIMARY_STAGE),
+        histories=sa_cave_inputs("histories.h5"),
+        draw_logs=sa_cave_inputs("draw_log.csv"),
+        settle_benchmarks=sa_cave_inputs("settle_benchmark.tsv"),
+        draw_benchmarks=sa_cave_inputs("draw_benchmark.tsv"),
+        histories_benchmarks=sa_cave_inputs("histories_benchmark.tsv"),
+    output:
+        table=f"{SA_RESULTS}/cave.csv",
+        chart=report(
+            f"{SA_RESULTS}/cave.png",
+            caption="../report/speed_accuracy.rst",
+            category="Speed and accuracy",
+        ),
+    params:
+        settings=SA_CAVE,
+        **HYBRID_PARAMS,
+        report_months=SA["cave"]["report_months"],
+        budget=SA["budget"],
+    log:
+        f"{LOGS}/speed_accuracy/cave.log",
+    benchmark:
+        f"{SA_RESULTS}/benchmarks/cave.tsv"
+    threads: 1
+    conda:
+        "../envs/cavefrag.yaml"
+    script:
+        "../scripts/speed_accuracy_cave.py"
+
+
+rule speed_accuracy:
+    input:
+        tables=[f"{SA_RESULTS}/{study}.csv" for study in ("shear_cell", "cave")],
+    output:
+        defaults=f"{SA_RESULTS}/defaults.csv",
+    params:
+        labels={study: {k: v.label for k, v in knobs.items()} for study, knobs in KNOBS.items()},
+    log:
+        f"{LOGS}/speed_accuracy/defaults.log",
+    benchmark:
+        f"{SA_RESULTS}/benchmarks/defaults.tsv"
+    threads: 1
+    conda:
+        "../envs/cavefrag.yaml"
+    script:
+        "../scripts/speed_accuracy_defaults.py"
