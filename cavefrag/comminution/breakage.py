@@ -241,22 +241,52 @@ def product_passing(
     n = grid.n
     if t10.shape[-1:] != (n,):
         raise ValueError(f"t10_pct must have one value per size class ({n}), got shape {t10.shape}")
-    knots = t_family.knots_pct(t10) / 100.0  # (..., n, 7)
+    # eq. (2) without the size effect gives every parent class the same t10: one set of knots then
+    lead = t10.shape[:-1]
+    flat = t10.reshape(-1, n)
+    same = bool(np.all(flat == flat[:, :1]))
+    knots = t_family.knots_pct(flat[:, :1] if same else flat) / 100.0
+    return np.moveaxis(_passing_by_sieve(grid, knots, convention), -1, 0).reshape(*lead, n, n)
+
+
+def _passing_by_sieve(grid: SizeGrid, knots: NDArray[np.float64], convention: str) -> NDArray[np.float64]:
+    """:func:`product_passing` laid out C[i, j, e] (sieve, parent, element) from the knot passings
+    (fractions) ``knots`` (e, p, 7) of each element's parents, p = n, or p = 1 for the same knots for
+    every parent (no size effect).
+
+    With p = 1 the passing of sieve i by parent j depends only on s = ln(x_i / Y_j), so it is
+    evaluated once per distinct s (about 2n on a geometric grid instead of n(n − 1)/2) and gathered;
+    each entry is the same operations on the same numbers as with p = n. The sieve-major layout
+    makes the monotonicity guard (a running minimum down the sieves) and C f contiguous.
+    """
+    n = grid.n
     log_knots = np.log(np.maximum(knots, _TINY))
     rows, cols = np.tril_indices(n, -1)  # sieve i finer than the top of parent class j
     s = np.log(grid.upper_m[rows] / grid.representative_m[cols])  # ln(x_i / Y_j) < 0
+    if knots.shape[-2] == 1:
+        s, position = np.unique(s, return_inverse=True)
+        parent = np.zeros(s.size, dtype=np.intp)
+    else:
+        position, parent = np.arange(s.size), cols
     with np.errstate(over="ignore"):
         if convention == T1_KNOT:
-            lower = _t1_knot_passing(knots, log_knots, -s, cols)
+            lower = _t1_knot_passing(knots, log_knots, -s, parent)
         else:
-            slopes = -np.diff(log_knots, axis=-1) / -np.diff(_KNOT_LOG)  # (..., n, 6): knots g, g+1
+            slopes = -np.diff(log_knots, axis=-1) / -np.diff(_KNOT_LOG)  # (e, p, 6): knots g, g+1
             k = np.clip(np.searchsorted(-_KNOT_LOG, -s, side="right") - 1, 1, _KNOT_N.size - 2)
             # above Y/2: the t2–t4 law continued up (anchor t2); below Y/75: the t50–t75 law down
             anchor = np.where(s < _KNOT_LOG[-1], _KNOT_N.size - 1, k)
-            lower = knots[..., cols, anchor] * np.exp(slopes[..., cols, k] * (s - _KNOT_LOG[anchor]))
-    cum = np.ones((*t10.shape[:-1], n, n))
-    cum[..., rows, cols] = np.minimum(lower, 1.0)
-    return np.minimum.accumulate(cum, axis=-2)  # guard monotonicity against rounding
+            lower = knots[:, parent, anchor] * np.exp(slopes[:, parent, k] * (s - _KNOT_LOG[anchor]))
+    # one gather builds C: entry (i, j) is value `position` of its pair below the diagonal, else 1
+    values = np.empty((s.size + 1, lower.shape[0]))
+    np.minimum(lower.T, 1.0, out=values[:-1])
+    values[-1] = 1.0
+    index = np.full((n, n), s.size, dtype=np.intp)
+    index[rows, cols] = position
+    cum = np.take(values, index.ravel(), axis=0).reshape(n, n, -1)
+    for i in range(1, n):  # guard monotonicity against rounding (= minimum.accumulate down the sieves)
+        np.minimum(cum[i - 1], cum[i], out=cum[i])
+    return cum
 
 
 def _t1_knot_passing(
@@ -296,7 +326,10 @@ def _spline_log_passing(
     beyond = u > _KNOT_U[last]
     ca = np.where(beyond, (u - _KNOT_U[last]) * h / 6.0, ca)  # here g = last − 1, a < 0, b > 1
     cb = np.where(beyond, 0.0, cb)
-    y, m = log_knots, log_knots @ _SPLINE_S.T  # knot values and second derivatives M, (..., n, 7)
+    y = log_knots  # knot values and second derivatives M = S y, (..., p, 7), summed in knot order
+    m = y[..., :1] * _SPLINE_S[:, 0]
+    for k in range(1, _KNOT_U.size):
+        m = m + y[..., k : k + 1] * _SPLINE_S[:, k]
     return a * y[..., cols, g] + b * y[..., cols, g + 1] + ca * m[..., cols, g] + cb * m[..., cols, g + 1]
 
 
@@ -327,10 +360,32 @@ def impact_breakage(
     out = np.empty_like(flat_psd)
     for start in range(0, flat_psd.shape[0], _CHUNK_ELEMENTS):
         stop = start + _CHUNK_ELEMENTS
-        t10 = ore.t10_pct(flat_energy[start:stop, None], grid.representative_m[None, :])
-        cum = product_passing(grid, t10, ore.t_family, convention=convention)  # passing = C f
-        out[start:stop] = retained_from_passing(np.einsum("eij,ej->ei", cum, flat_psd[start:stop]))
+        knots = _parent_knots_pct(grid, ore, flat_energy[start:stop]) / 100.0
+        cum = _passing_by_sieve(grid, knots, convention)  # C[i, j, e]
+        out[start:stop] = retained_from_passing(_matvec(cum, flat_psd[start:stop].T).T)
     return out.reshape(psd.shape)
+
+
+def _parent_knots_pct(
+    grid: SizeGrid, ore: OreBreakage, energy_j_per_kg: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """t-family knots (%) of each element's parents, (e, 1, 7) without the size effect (eq. 2 gives every
+    class the same t10, so one set per element), (e, n, 7) with Shi–Kojovic (t10 per parent size)."""
+    if ore.f_mat_kg_per_j_m is None:
+        t10 = t10_jk_pct(energy_j_per_kg, ore.a_pct, ore.b_t_per_kwh)[:, None]
+    else:
+        t10 = ore.t10_pct(energy_j_per_kg[:, None], grid.representative_m[None, :])
+    return ore.t_family.knots_pct(t10)
+
+
+def _matvec(cum: NDArray[np.float64], feed: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Passing P[i, e] = Σ_j C[i, j, e] f[j, e]: the feed's own passing (C = 1 for i ≤ j) plus each
+    parent's product below its class, added in class order, so each element's result is the same bit
+    for bit however many elements are computed together."""
+    total = np.flip(np.cumsum(np.flip(feed, axis=0), axis=0), axis=0)
+    for j in range(feed.shape[0] - 1):
+        total[j + 1 :] += cum[j + 1 :, j, :] * feed[j]
+    return total
 
 
 def _check_ab(a_pct: float, b: float) -> None:

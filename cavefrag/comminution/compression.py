@@ -49,7 +49,10 @@ def breakage_potential(grid: SizeGrid, retained: ArrayLike) -> NDArray[np.float6
     psd = np.asarray(retained, dtype=float)
     _check_classes(grid, psd)
     b_p = np.maximum(np.log10(grid.representative_m / HARDIN_MIN_SIZE_M), 0.0)
-    return np.asarray(psd @ b_p)
+    total = psd[..., 0] * b_p[0]
+    for i in range(1, grid.n):  # in class order: the same bits however many PSDs are summed together
+        total = total + psd[..., i] * b_p[i]
+    return np.asarray(total)
 
 
 def total_breakage(grid: SizeGrid, before: ArrayLike, after: ArrayLike) -> NDArray[np.float64]:
@@ -111,9 +114,12 @@ def largest_size_m(grid: SizeGrid, retained: ArrayLike) -> NDArray[np.float64]:
     A fitted primary PSD (Rosin–Rammler) has an unbounded tail, so "the coarsest class with any
     mass" would put d_max at the top sieve whatever the grading; the P99 sieve is robust to that.
     """
-    cum = passing(retained)
-    finest = cum.shape[-1] - 1 - np.argmax(np.flip(cum, axis=-1) >= LARGEST_SIZE_PASSING, axis=-1)
-    return grid.upper_m[finest]
+    return grid.upper_m[_largest_sieve(passing(retained))]
+
+
+def _largest_sieve(cum: NDArray[np.float64]) -> NDArray[np.intp]:
+    """Index of the finest sieve that at least 99 % passes, from cumulative passing (..., n)."""
+    return cum.shape[-1] - 1 - np.argmax(np.flip(cum, axis=-1) >= LARGEST_SIZE_PASSING, axis=-1)
 
 
 def fractal_shift(
@@ -137,16 +143,38 @@ def fractal_shift(
     if not np.all(np.isfinite(target)) or np.any((target < 0.0) | (target > 1.0)):
         lo, hi = float(target.min()), float(target.max())
         raise ValueError(f"target_relative_breakage must be in [0, 1], got {lo!r}..{hi!r}")
-    d_max = largest_size_m(grid, psd)
-    fractal_passing = passing(
-        discretise_cdf(grid, np.minimum(grid.upper_m / d_max[..., None], 1.0) ** (3.0 - dimension))
-    )
-    ultimate = retained_from_passing(np.maximum(fractal_passing, passing(psd)))
-    b_p0 = breakage_potential(grid, psd)
-    span = b_p0 - breakage_potential(grid, ultimate)
-    w = np.divide(target * b_p0, span, out=np.zeros_like(b_p0), where=span > 0.0)
-    w = np.clip(w, 0.0, 1.0)
+    ultimate, b_p0, span = fractal_limit(grid, psd, dimension)
+    w = shift_weight(target, b_p0, span)
     return (1.0 - w[..., None]) * psd + w[..., None] * ultimate, w
+
+
+def fractal_limit(
+    grid: SizeGrid, retained: NDArray[np.float64], dimension: float
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """The limit grading ``F_u* = max(F_u, F_0)`` of :func:`fractal_shift` (retained, (..., n)), Hardin's
+    ``B_p0 = B_p(F_0)`` and the span ``B_p0 − B_p(F_u*)`` (≥ 0) for checked PSDs ``retained``."""
+    cum = passing(retained)
+    # F_u for d_max at each sieve k (row k), then each PSD's own row: n rows, not one per element
+    fractal_rows = passing(
+        discretise_cdf(grid, np.minimum(grid.upper_m / grid.upper_m[:, None], 1.0) ** (3.0 - dimension))
+    )
+    ultimate = retained_from_passing(np.maximum(fractal_rows[_largest_sieve(cum)], cum))
+    b_p0 = breakage_potential(grid, retained)
+    return ultimate, b_p0, b_p0 - breakage_potential(grid, ultimate)
+
+
+def shift_weight(
+    target_relative_breakage: ArrayLike, b_p0: ArrayLike, span: ArrayLike
+) -> NDArray[np.float64]:
+    """The weight ``w = B_r · B_p0 / (B_p0 − B_p(F_u*))`` of the limit grading, clipped into [0, 1]
+    (0 where the span is 0): ``F = (1 − w) F_0 + w F_u*`` is linear in w (:func:`fractal_shift`)."""
+    b_p0 = np.asarray(b_p0, dtype=float)
+    span = np.asarray(span, dtype=float)
+    target = np.asarray(target_relative_breakage, dtype=float)
+    w = np.divide(
+        target * b_p0, span, out=np.zeros(np.broadcast_shapes(target.shape, span.shape)), where=span > 0.0
+    )
+    return np.clip(w, 0.0, 1.0)
 
 
 def compression_breakage(

@@ -17,8 +17,17 @@ import numpy as np
 import pandas as pd
 from numpy.typing import ArrayLike, NDArray
 
+from cavefrag.comminution.compression import fractal_limit, shift_weight
 from cavefrag.comminution.psd import SizeGrid
-from cavefrag.hybrid.products import CaveMaterial, ElementLoading, cave_products
+from cavefrag.hybrid.products import (
+    CAVE_STAGES,
+    CaveMaterial,
+    ElementEnergies,
+    ElementLoading,
+    broken_products,
+    cave_products,
+    loading_bins,
+)
 
 ELEMENT_MASS_TOLERANCE = 1e-12
 """Largest |Σ retained − 1| of one element's product (mass conservation per element)."""
@@ -87,30 +96,114 @@ def window_products(
     masses_kg: ArrayLike,
     groups: ArrayLike,
     n_groups: int,
+    energy_bins: int | None = None,
 ) -> dict[str, NDArray[np.float64]]:
     """Mass-weighted PSD of every group (window × drawpoint) after each cave stage.
 
-    Elements are processed in chunks of :data:`CHUNK`; each element's product is accumulated into its
-    group weighted by its mass, so no (elements × classes) array of the whole draw is kept. Returns
-    ``{stage: (n_groups, n)}`` (rows of empty groups are NaN) and ``"mass_kg"`` per group.
+    ``energy_bins = None`` (exact): every element's own product. Elements are processed in chunks of
+    :data:`CHUNK`; each element's product is accumulated into its group weighted by its mass, so no
+    (elements × classes) array of the whole draw is kept.
+
+    ``energy_bins = k``: the elements are grouped into at most k bins of similar impact and shear
+    energy (eqs. 5 and 6; :func:`cavefrag.hybrid.products.loading_bins`), and the elements of a group
+    in one bin share one impact and one shear product, at their mass-weighted mean energies (clipped
+    into their range, so equal loadings give that loading's product exactly). Compression is linear
+    in the shift's weight w (:func:`cavefrag.comminution.compression.fractal_shift`), so each element's
+    own w (its Hardin B_r on the shared shear product) is averaged instead of binning σ_oct and e. The
+    group's PSD blends the shared products by mass. A bin's first-order error cancels (its mean is the
+    mean of that group's elements in it), leaving about ½ f'' × the bin's energy spread.
+
+    Returns ``{stage: (n_groups, n)}`` (rows of empty groups are NaN) and ``"mass_kg"`` per group,
+    the same Σ element masses either way.
     """
     masses = np.asarray(masses_kg, dtype=float)
     groups = np.asarray(groups, dtype=np.int64)
-    sums: dict[str, NDArray[np.float64]] = {}
+    mass = np.bincount(groups, weights=masses, minlength=n_groups).astype(float)
+    if energy_bins is None:
+        sums = _element_sums(grid, primary, loading, material, masses, groups, n_groups)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            out = {stage: total / mass[:, None] for stage, total in sums.items()}
+    else:
+        out = _binned_products(grid, primary, loading, material, masses, groups, mass, energy_bins)
+    out["mass_kg"] = mass
+    return out
+
+
+def _element_sums(
+    grid: SizeGrid,
+    primary: ArrayLike,
+    loading: ElementLoading,
+    material: CaveMaterial,
+    masses: NDArray[np.float64],
+    groups: NDArray[np.int64],
+    n_groups: int,
+) -> dict[str, NDArray[np.float64]]:
+    """Σ m_e × product_e per group and stage, one product per element."""
+    sums = {stage: np.zeros((n_groups, grid.n)) for stage in CAVE_STAGES}
     for start in range(0, len(masses), CHUNK):
         rows = slice(start, start + CHUNK)
         products = cave_products(grid, primary, _chunk(loading, rows), material)
         for stage, product in products.items():
-            error = np.abs(product.sum(axis=1) - 1.0).max(initial=0.0)
-            if not error <= ELEMENT_MASS_TOLERANCE:
-                raise ValueError(f"{stage}: an element's product loses mass (|Σ − 1| = {error:.3g})")
-            target = sums.setdefault(stage, np.zeros((n_groups, grid.n)))
-            np.add.at(target, groups[rows], product * masses[rows, None])
-    mass = np.bincount(groups, weights=masses, minlength=n_groups).astype(float)
+            _check_element_mass(stage, product)
+            np.add.at(sums[stage], groups[rows], product * masses[rows, None])
+    return sums
+
+
+def _binned_products(
+    grid: SizeGrid,
+    primary: ArrayLike,
+    loading: ElementLoading,
+    material: CaveMaterial,
+    masses: NDArray[np.float64],
+    groups: NDArray[np.int64],
+    group_mass: NDArray[np.float64],
+    energy_bins: int,
+) -> dict[str, NDArray[np.float64]]:
+    """Group PSDs from one impact and shear product per (group, energy bin) at the pair's mean energies,
+    and a compression whose weight is the pair's mean of every element's own weight."""
+    if masses.size == 0:
+        return {stage: np.full((group_mass.size, grid.n), np.nan) for stage in CAVE_STAGES}
+    energies = ElementEnergies.of(loading, material)
+    bins = loading_bins(energies.coordinates(material.ore), masses, energy_bins)
+    pairs, member = np.unique(groups * (int(bins.max()) + 1) + bins, return_inverse=True)
+    pair_group = groups[np.unique(member, return_index=True)[1]]
+    pair_mass = np.bincount(member, weights=masses, minlength=pairs.size)
+    order = np.argsort(member, kind="stable")
+    starts = np.flatnonzero(np.r_[True, np.diff(member[order]) != 0])
+
+    def pair_mean(values: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Mass-weighted mean per pair, clipped into the pair's range (equal values give that value)."""
+        low = np.minimum.reduceat(values[order], starts)
+        high = np.maximum.reduceat(values[order], starts)
+        total = np.bincount(member, weights=masses * values, minlength=pairs.size)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            mean = np.where(pair_mass > 0.0, total / pair_mass, low)
+        return np.clip(mean, low, high)
+
+    impact, shear = broken_products(
+        grid, primary, pair_mean(energies.impact_j_per_kg), pair_mean(energies.shear_j_per_kg), material
+    )
+    # compression is linear in its weight w (Hardin's B_r scaled by the limit grading's span): average
+    # each element's own w on the pair's shear product instead of taking w at a mean B_r
+    ultimate, b_p0, span = fractal_limit(grid, shear, material.fractal_dimension)
+    w = pair_mean(shift_weight(energies.relative_breakage, b_p0[member], span[member]))
+    compressed = (1.0 - w[:, None]) * shear + w[:, None] * ultimate
     with np.errstate(invalid="ignore", divide="ignore"):
-        out = {stage: total / mass[:, None] for stage, total in sums.items()}
-    out["mass_kg"] = mass
+        weight = pair_mass / group_mass[pair_group]
+    out = {}
+    for stage, product in zip(CAVE_STAGES, (impact, shear, compressed), strict=True):
+        _check_element_mass(stage, product)
+        total = np.zeros((group_mass.size, grid.n))
+        np.add.at(total, pair_group, product * weight[:, None])
+        total[~(group_mass > 0.0)] = np.nan
+        out[stage] = total
     return out
+
+
+def _check_element_mass(stage: str, product: NDArray[np.float64]) -> None:
+    error = np.abs(product.sum(axis=1) - 1.0).max(initial=0.0)
+    if not error <= ELEMENT_MASS_TOLERANCE:
+        raise ValueError(f"{stage}: an element's product loses mass (|Σ − 1| = {error:.3g})")
 
 
 def shear_efficiency(cave: Mapping[str, Any], xi_b: Mapping[str, Any] | None) -> tuple[float, dict[str, Any]]:
