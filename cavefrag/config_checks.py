@@ -177,10 +177,39 @@ def check_air_gap_table(cave: Mapping[str, Any]) -> None:
 
 
 def check_cave_sector(config: Mapping[str, Any]) -> None:
-    """The DEM sector can be built: timestep, drawpoint rates and opening (``CaveSetup.from_config``)."""
+    """The DEM sector can be built (timestep, drawpoint rates and opening: ``CaveSetup.from_config``)
+    and its run fits in this machine's memory (:mod:`cavefrag.cave.memory`; counted, not allocated)."""
+    from cavefrag.cave import memory
     from cavefrag.cave.setup import CaveSetup, draw_params, settle_params
 
-    CaveSetup.from_config(settle_params(config), draw_params(config))
+    try:
+        setup = CaveSetup.from_config(settle_params(config), draw_params(config))
+    except ValueError as exc:
+        if not str(exc).startswith("timestep "):
+            raise
+        dem = config["cave"]["dem"]
+        key = "cave.dem.timestep_s" if dem.get("timestep_s") else "cave.dem.timestep_fraction"
+        raise ValueError(f"{key_value(key, dem[key.rsplit('.', 1)[1]])}: {exc}") from exc
+    estimate = memory.estimate_memory(
+        setup, size_class_count(config["size_classes"]), int(config["cave"]["dem"].get("ranks", 1))
+    )
+    memory.check_memory(
+        estimate, memory.machine_memory_bytes(), setup.element_radius_m, config["size_classes"]["bottom_m"]
+    )
+
+
+def check_shear_cell(config: Mapping[str, Any]) -> None:
+    """The shear cell can be built (its timestep against the critical times), at validation rather
+    than when its rule starts."""
+    from cavefrag.shear_cell.setup import ShearCellSetup, dem_params
+
+    try:
+        ShearCellSetup.from_config(dem_params(config))
+    except ValueError as exc:
+        shear = config["shear_cell"]
+        key = "shear_cell.timestep_s" if shear.get("timestep_s") else "numerics.timestep_fraction"
+        value = shear["timestep_s"] or config["numerics"]["timestep_fraction"]
+        raise ValueError(f"{key_value(key, value)}: {exc}") from None
 
 
 def check_report_months(mine: Mapping[str, Any]) -> None:

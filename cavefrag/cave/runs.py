@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from cavefrag.cave import geometry as geo
+from cavefrag.cave.draw_log import read_draw_log
 from cavefrag.cave.setup import DRAW_FILES, MESH_FILES, SETTLE_FILES, TEMPLATE, CaveSetup, deck_values
 from cavefrag.constants import STANDARD_GRAVITY_M_S2
 from cavefrag.liggghts.ave_time import read_ave_time
@@ -32,6 +33,15 @@ FORCE_BALANCE = 0.05
 
 class SettleError(ValueError):
     """The settled column is not at rest (kinetic energy or base force still changing)."""
+
+
+class HangUpError(RuntimeError):
+    """The draw ended (``max_events`` reached) before every drawpoint reached the final month: a
+    drawpoint hung up. ``summary`` is the draw's summary, with ``drawpoint_months``."""
+
+    def __init__(self, message: str, summary: dict) -> None:
+        super().__init__(message)
+        self.summary = summary
 
 
 def write_meshes(setup: CaveSetup, workdir: Path) -> dict[str, float]:
@@ -113,7 +123,10 @@ def run_draw(
     setup: CaveSetup, settle_dir: str | Path, workdir: str | Path, log_path: str | Path, ranks: int = 1
 ) -> dict:
     """Draw the sector settled in ``settle_dir`` by the schedule, in ``workdir``: sampled frames under
-    ``frames/``, drawn elements under ``drawn/`` (the restart and meshes are copied in first)."""
+    ``frames/``, drawn elements under ``drawn/`` (the restart and meshes are copied in first).
+
+    The deck's loop is bounded (:meth:`CaveSetup.max_events`); a draw that ends there with a drawpoint
+    short of the final month raises :class:`HangUpError` (:func:`check_draw_complete`)."""
     settle_dir, workdir = Path(settle_dir), Path(workdir)
     for name in (*MESH_FILES.values(), DRAW_FILES["restart_file"]):
         if settle_dir.resolve() != workdir.resolve():
@@ -125,13 +138,38 @@ def run_draw(
     deck = write_deck(workdir / "draw.in", render_template(TEMPLATE, "draw", deck_values(setup, DRAW_FILES)))
     result = run_liggghts(deck, workdir, log_path, ranks=ranks, output_dirs=("frames", "drawn"))
     marks = result.marks
-    return {
+    log = read_draw_log(workdir / "drawn", setup.rates_kg_per_month)
+    drawn = log.table.groupby("drawpoint")["mass_kg"].sum()
+    summary = {
         "draw_start_step": int(marks["draw_start_step"]),
         "draw_end_step": int(marks["draw_end_step"]),
         "events": int(marks["events"]),
+        "max_events": setup.max_events(),
         "drawn_kg_liggghts": float(marks["drawn_kg"]),
         "slowest_month": float(marks["slowest_month"]),
+        "drawpoint_months": [
+            float(drawn.get(k, 0.0)) / rate for k, rate in enumerate(setup.rates_kg_per_month)
+        ],
         "remaining_elements": int(marks["remaining_atoms"]),
         "wall_time_s": result.wall_time_s,
         "atom_steps_per_s": result.atom_steps_per_s,
     }
+    check_draw_complete(summary, setup)
+    return summary
+
+
+def check_draw_complete(summary: dict, setup: CaveSetup) -> None:
+    """:class:`HangUpError` naming the drawpoints whose clock stopped short of the final month."""
+    if summary["slowest_month"] >= setup.draw_months:
+        return
+    short = [
+        f"{k} at month {month:.3g}"
+        for k, month in enumerate(summary["drawpoint_months"])
+        if month < setup.draw_months
+    ]
+    raise HangUpError(
+        f"the draw stopped after {summary['events']} of at most {summary['max_events']} events with "
+        f"drawpoint {', '.join(short)} of {setup.draw_months:g} months: a drawpoint hung up (its "
+        "extraction zone stayed empty); widen cave.sector.opening_m or use smaller elements",
+        summary,
+    )

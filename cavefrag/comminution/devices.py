@@ -119,9 +119,10 @@ class Crusher:
     x ≥ K2 (x = representative size). B = appearance matrix at one t10 for every class, built
     with ``appearance`` (default: the ore's ``appearance.crushers``, ``t1_knot``, the convention of
     the JK-style tools that calibrate crusher t10). The pan is never classified for breakage (its
-    breakage stays in the pan). I − BC is lower triangular and is solved by forward substitution:
-    all terms are non-negative, and feed entirely below K1 comes out exactly unchanged
-    (Napier-Munn et al. 1996).
+    breakage stays in the pan). I − BC is lower triangular and is solved by forward substitution
+    (:meth:`apply`): all terms are non-negative, and feed entirely below K1 comes out exactly
+    unchanged (Napier-Munn et al. 1996). K1 < K2 is required (K1 = K2 is refused); K1 ≈ K2 is the
+    sharp classifier limit.
     """
 
     kind: ClassVar[str] = "crusher"
@@ -145,28 +146,48 @@ class Crusher:
             )
 
     def classification(self, size_m: ArrayLike) -> NDArray[np.float64]:
-        """Probability C(x) that a particle of size ``size_m`` is selected for breakage."""
+        """Probability C(x) that a particle of size ``size_m`` is selected for breakage.
+
+        (K2 − x) is clipped into [0, K2 − K1] before the division, so K1 ≈ K2 (a sharp classifier,
+        even with a subnormal K2 − K1) neither overflows nor leaves [0, 1].
+        """
         x = np.asarray(size_m, dtype=float)
-        inner = np.clip((self.k2_m - x) / (self.k2_m - self.k1_m), 0.0, 1.0)
+        span = self.k2_m - self.k1_m  # > 0: k1_m < k2_m is checked on construction
+        inner = np.clip(self.k2_m - x, 0.0, span) / span
         return np.where(x <= self.k1_m, 0.0, np.where(x >= self.k2_m, 1.0, 1.0 - inner**self.k3))
 
     def apply(self, grid: SizeGrid, retained: ArrayLike) -> NDArray[np.float64]:
+        """P = (I − C)(I − B C)⁻¹ F by forward substitution on what enters each class.
+
+        Of the mass g_j entering class j (feed + fragments of coarser classes), the share
+        q_j = C_j L_j / (1 − C_j + C_j L_j) leaves it broken, L_j = Σ_{i>j} B_ij = 1 − B_jj summed from
+        its small terms, and is spread over the finer classes as B_ij / L_j; the rest, (1 − q_j) g_j
+        = (1 − C_j) g_j / (1 − B_jj C_j), is product. This is Whiten's solution with the recirculation
+        1/(1 − B_jj C_j) never formed, so a crusher that breaks little out of a class (small t10)
+        keeps mass to round-off instead of cancelling large numbers.
+        """
         feed = _feed(grid, retained, self)
         c = self.classification(grid.representative_m)
         c[-1] = 0.0
         t10 = np.full(grid.n, self.t10_pct)
-        bc = appearance_matrix(grid, t10, self.ore.t_family, convention=self.appearance) * c
-        diag = 1.0 - np.diag(bc)
-        if np.any(diag <= 0.0):
-            j = int(np.argmax(diag <= 0.0))
+        finer = np.tril(appearance_matrix(grid, t10, self.ore.t_family, convention=self.appearance), -1)
+        leaving = finer.sum(axis=0)  # L_j = 1 − B_jj
+        kept = 1.0 - c + c * leaving  # 1 − B_jj C_j
+        if np.any(kept <= 0.0):
+            j = int(np.argmax(kept <= 0.0))
             raise ValueError(
                 f"{_label(self)}: t10_pct {self.t10_pct!r} breaks nothing out of class {j} "
                 f"({grid.representative_m[j]!r} m), the crusher cannot discharge it"
             )
-        inside = np.zeros(grid.n)  # mass in the crushing zone, (I − BC) inside = F
+        broken = c * leaving / kept
+        spread = np.divide(finer, leaving, out=np.zeros_like(finer), where=leaving > 0.0)
+        entering = feed.copy()
+        product = np.zeros(grid.n)
         for j in range(grid.n):
-            inside[j] = (feed[j] + bc[j, :j] @ inside[:j]) / diag[j]
-        return conserve_mass((1.0 - c) * inside, float(feed.sum()), _label(self))
+            out = broken[j] * entering[j]
+            product[j] = entering[j] - out
+            entering[j + 1 :] += out * spread[j + 1 :, j]
+        return conserve_mass(product, float(feed.sum()), _label(self))
 
 
 @dataclass(frozen=True, kw_only=True)

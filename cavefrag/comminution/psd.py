@@ -110,11 +110,12 @@ def retained_from_passing(cumulative_passing: ArrayLike) -> NDArray[np.float64]:
 
 
 def passing_at(grid: SizeGrid, retained: ArrayLike, size_m: ArrayLike) -> NDArray[np.float64]:
-    """Fraction finer than ``size_m`` for a single PSD, interpolated as described in the module doc."""
+    """Fraction finer than ``size_m`` for a single PSD, interpolated as described in the module doc.
+
+    ``retained`` must be a PSD (:func:`check_psd`): a zero-mass, unnormalised or NaN row (a drawpoint
+    that drew nothing) is refused, not read as a curve."""
     size = np.asarray(size_m, dtype=float)
-    cum = passing(retained)
-    if cum.ndim != 1:
-        raise ValueError("passing_at takes a single PSD (1-D)")
+    cum = passing(_single_psd(grid, retained, "passing_at"))
     log_up = np.log(grid.upper_m[::-1])
     inside = np.interp(np.log(np.maximum(size, grid.upper_m[-1])), log_up, cum[::-1])
     pan = cum[-1] * np.clip(size / grid.upper_m[-1], 0.0, 1.0)
@@ -122,12 +123,13 @@ def passing_at(grid: SizeGrid, retained: ArrayLike, size_m: ArrayLike) -> NDArra
 
 
 def size_at_passing(grid: SizeGrid, retained: ArrayLike, fraction: float) -> float:
-    """Size (m) at which ``fraction`` of the mass passes (P80 for 0.8), log-interpolated between sieves."""
+    """Size (m) at which ``fraction`` of the mass passes (P80 for 0.8), log-interpolated between sieves.
+
+    ``retained`` must be a PSD (:func:`check_psd`); empty classes are fine (all mass in one class
+    interpolates inside that class), a zero-mass or unnormalised stream is refused."""
     if not 0.0 < fraction < 1.0:
         raise ValueError(f"passing fraction must be in (0, 1), got {fraction!r}")
-    cum = passing(retained)
-    if cum.ndim != 1:
-        raise ValueError("size_at_passing takes a single PSD (1-D)")
+    cum = passing(_single_psd(grid, retained, "size_at_passing"))
     if fraction <= cum[-1]:
         return float(grid.upper_m[-1] * fraction / cum[-1])
     # cum is non-increasing with index; find the first sieve whose passing is below the fraction
@@ -138,6 +140,15 @@ def size_at_passing(grid: SizeGrid, retained: ArrayLike, fraction: float) -> flo
         return float(x_lo)
     t = (fraction - lo) / (hi - lo)
     return float(np.exp(np.log(x_lo) + t * (np.log(x_hi) - np.log(x_lo))))
+
+
+def _single_psd(grid: SizeGrid, retained: ArrayLike, caller: str) -> NDArray[np.float64]:
+    psd = np.asarray(retained, dtype=float)
+    if psd.ndim != 1:
+        raise ValueError(f"{caller} takes a single PSD (1-D)")
+    if psd.shape != (grid.n,):
+        raise ValueError(f"{caller}: the PSD has {psd.size} classes, the grid {grid.n}")
+    return check_psd(psd, f"{caller} PSD")
 
 
 def discretise_cdf(grid: SizeGrid, cdf_at_upper: NDArray[np.float64]) -> NDArray[np.float64]:

@@ -13,8 +13,9 @@ The paper finds ξ ≈ 5 % by matching predicted to sieved drawpoint PSDs. Here:
   Exact for a predictor linear in log ξ (it is then the t interval); an end that stays below the
   threshold up to a bound is reported as open (``None``) and flagged ``at_bound``.
 * **Identifiability.** A misfit flat over the bounds ((S_max − S_min)/max(S_min, tiny) below
-  ``flat_tolerance``) or an optimum on a bound (the data then give a one-sided limit at best) gives
-  ``identifiable=False`` and a message; a flat misfit reports no ξ at all.
+  ``flat_tolerance``), an optimum on a bound (the data then give a one-sided limit at best) or an
+  interval open at both ends (the misfit stays under the threshold over all the bounds: nearly flat,
+  the optimum is noise) gives ``identifiable=False`` and a message; a flat misfit reports no ξ at all.
 """
 
 from __future__ import annotations
@@ -169,7 +170,7 @@ def fit_xi(
         misfit_min=s_min,
         n_points=n_points,
         residual_sd=math.sqrt(s_min / (n_points - 1)),
-        identifiable=xi_hat is not None and not at_edge,
+        identifiable=xi_hat is not None and not at_edge and (low is not None or high is not None),
         at_bound=xi_hat is not None and (at_edge or low is None or high is None),
         message=message,
         scan_xi=scan_xi,
@@ -242,6 +243,11 @@ def _message(
         return (
             f"{text}: best fit on the {side} search bound, so ξ is not identifiable within "
             f"[{bounds[0]:g}, {bounds[1]:g}]; the data give only {limit}"
+        )
+    if low is None and high is None:
+        return (
+            f"{text}: the misfit stays under the {confidence:.0%} threshold over all of "
+            f"[{bounds[0]:g}, {bounds[1]:g}], so ξ is not identifiable from these data (the optimum is noise)"
         )
     for end, name, bound in ((low, "below", bounds[0]), (high, "above", bounds[1])):
         if end is None:

@@ -29,9 +29,20 @@ def linear_contact_time_s(effective_mass_kg: float, kn_n_per_m: float, restituti
 
 
 def check_timestep(timestep_s: float, limits_s: dict[str, float], fraction: float) -> None:
-    """Refuse ``timestep_s`` above ``fraction`` × each limit; the message gives the largest allowed value."""
-    if not timestep_s > 0.0:
-        raise ValueError(f"timestep must be > 0 s, got {timestep_s!r}")
+    """Refuse ``timestep_s`` above ``fraction`` × each limit; the message gives the largest allowed value.
+
+    A limit that is not a finite positive time (NaN or inf from a zero stiffness, modulus or mass)
+    cannot vouch for any timestep and is refused too, as is a non-finite timestep.
+    """
+    if not 0.0 < timestep_s < math.inf:
+        raise ValueError(f"timestep must be finite and > 0 s, got {timestep_s!r}")
+    if not limits_s:
+        raise ValueError("check_timestep needs at least one critical time")
+    for name, limit in limits_s.items():
+        if not 0.0 < limit < math.inf:
+            raise ValueError(f"the {name} must be finite and > 0 s, got {limit!r} (check the contact values)")
+    if not 0.0 < fraction <= 1.0:
+        raise ValueError(f"timestep fraction of the critical time must be in (0, 1], got {fraction!r}")
     name, limit = min(limits_s.items(), key=lambda item: item[1])
     allowed = fraction * limit
     if timestep_s > allowed:

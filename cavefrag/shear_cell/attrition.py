@@ -25,15 +25,34 @@ Units: SI throughout; strain is dimensionless; decay rates are per unit shear st
 
 from __future__ import annotations
 
+import math
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from scipy.optimize import OptimizeWarning
 
 from cavefrag import checks
 from cavefrag.shear_cell.exponential_fit import ExponentialFit, fit_exponential
 
 NORMALISATIONS: tuple[str, ...] = ("kn_r2", "kn_r")
+
+FIT_OK, NOT_EXPONENTIAL, NO_DECAY = "ok", "not_exponential", "no_decay"
+FIT_FLAGS: tuple[str, ...] = (FIT_OK, NOT_EXPONENTIAL, NO_DECAY)
+"""Values of :attr:`AttritionFit.flag` (the ``fit_flag`` column of the attrition fits)."""
+NO_DECAY_MIN = 1.0e-9
+"""Smallest decay 1 − ⟨M⟩(Γ_end) whose fitted rate is trusted. ⟨M⟩ is a mean of float64 values near 1
+(ε = 2.2e-16), so the rate carries a round-off error of order ε/decay: measured on uniform slip work
+(exact rate known) 4e-8 relative at a decay of 1.8e-10, 7e-5 at 1.8e-12 and 9 % at 1.8e-15; 1e-9
+keeps it below ~1e-6. Zero slip work (no shear) gives decay 0 and ω̂ = 0: flagged here too. Above it
+a small decay is not a failure: the fit is then the initial slope, the small-ξ limit ω̂ is meant to be."""
+NOT_EXPONENTIAL_RELATIVE_RMS = 1.0e-3
+"""Largest rms residual of eq. (4) against the mean normalised slip work, over the decay at the end
+(``relative_rms_vs_work``), of an exponential decay. Against the work the slip-rate fluctuations drop
+out and what is left is the ensemble of unequal exponentials (Jensen, the paper's ξ = 1 effect), whose
+ω̂ falls below the small-ξ limit: measured bias ≈ 13 × relative_rms_vs_work (lognormal synthetic slip
+work, per-particle spreads 0.05–0.5; 11 × on the example shear cell), so 1e-3 flags a bias above ≈ 1 %."""
 
 
 def _slip_work_2d(slip_work_j: ArrayLike) -> NDArray[np.float64]:
@@ -205,9 +224,12 @@ class AttritionFit:
 
     ``omega_hat`` ω̂ = rate/ξ (per unit strain, in units of E: dimensionless for ``"kn_r2"``, metres for
     ``"kn_r"``); ``omega_hat_se`` = rate_se/ξ. ``work_per_strain_j`` is the normalisation-free w_Γ (J).
-    Fit quality (``fit.r2``, ``fit.rms_residual``) is reported, not judged: the caller compares ξ values
-    (an ensemble of exponentials with unequal slip work is not an exponential — Jensen — so strong decays
-    fit worse).
+    ``decay_at_end`` = 1 − ⟨M⟩(Γ_end). ``fit_vs_work`` is eq. (4) fitted to the same ⟨M⟩ against the
+    mean normalised cumulative slip work instead of Γ: slip-rate fluctuations, common to every ξ, drop
+    out, and only the non-exponential part of the decay remains (an ensemble of exponentials with
+    unequal slip work is not an exponential — Jensen — so strong decays fit worse). :attr:`flag`
+    judges the fit: ``no_decay`` below :data:`NO_DECAY_MIN`, ``not_exponential`` above
+    :data:`NOT_EXPONENTIAL_RELATIVE_RMS`, else ``ok``.
     """
 
     xi: float
@@ -216,6 +238,8 @@ class AttritionFit:
     omega_hat: float
     omega_hat_se: float
     work_per_strain_j: float
+    decay_at_end: float
+    fit_vs_work: ExponentialFit
 
     @property
     def rate(self) -> float:
@@ -229,6 +253,21 @@ class AttritionFit:
     @property
     def rms_residual(self) -> float:
         return self.fit.rms_residual
+
+    @property
+    def relative_rms(self) -> float:
+        """rms residual of eq. (4) against Γ over the decay at the end (inf without decay)."""
+        return _relative(self.fit.rms_residual, self.decay_at_end)
+
+    @property
+    def relative_rms_vs_work(self) -> float:
+        """rms residual of eq. (4) against the mean normalised slip work over the decay at the end."""
+        return _relative(self.fit_vs_work.rms_residual, self.decay_at_end)
+
+    @property
+    def flag(self) -> str:
+        """One of :data:`FIT_FLAGS` (:func:`fit_flag`)."""
+        return fit_flag(self.decay_at_end, self.relative_rms_vs_work)
 
     @property
     def rate_per_joule(self) -> float:
@@ -271,7 +310,14 @@ def fit_attrition(
     gamma = _strain_for_work(strain, work, initial_strain)
     scale = energy_scale(kn_n_per_m, radius_m, normalisation)
     mass = attritable_mass(work, xi, scale)
-    fit = fit_exponential(gamma, ensemble_mean(mass, weights))
+    mean_mass = ensemble_mean(mass, weights)
+    # the same ⟨M⟩ against the mean normalised cumulative slip work (same weights as ⟨M⟩)
+    normalised = np.cumsum(work, axis=0) / np.broadcast_to(scale, work.shape[1:])
+    mean_work = np.concatenate([[0.0], ensemble_mean(normalised, weights)])
+    with warnings.catch_warnings():  # constant ⟨M⟩ (no decay) has no covariance: flagged ``no_decay``
+        warnings.simplefilter("ignore", OptimizeWarning)
+        fit = fit_exponential(gamma, mean_mass)
+        vs_work = fit_exponential(mean_work, mean_mass) if np.ptp(mean_work) > 0.0 else fit
     xi_f = float(xi)
     return AttritionFit(
         xi=xi_f,
@@ -280,4 +326,21 @@ def fit_attrition(
         omega_hat=fit.rate / xi_f,
         omega_hat_se=fit.rate_se / xi_f,
         work_per_strain_j=slip_work_per_strain(strain, work, initial_strain),
+        decay_at_end=float(1.0 - mean_mass[-1]),
+        fit_vs_work=vs_work,
     )
+
+
+def fit_flag(decay_at_end: float, relative_rms_vs_work: float) -> str:
+    """``no_decay`` if the decay 1 − ⟨M⟩(Γ_end) is below :data:`NO_DECAY_MIN` (the rate is round-off or
+    0), ``not_exponential`` if ``relative_rms_vs_work`` exceeds :data:`NOT_EXPONENTIAL_RELATIVE_RMS`
+    (ω̂ biased below the small-ξ limit), else ``ok``."""
+    if not decay_at_end >= NO_DECAY_MIN:
+        return NO_DECAY
+    if not relative_rms_vs_work <= NOT_EXPONENTIAL_RELATIVE_RMS:
+        return NOT_EXPONENTIAL
+    return FIT_OK
+
+
+def _relative(rms: float, decay: float) -> float:
+    return rms / decay if decay > 0.0 else math.inf

@@ -10,7 +10,6 @@ import numpy as np
 import pandas as pd
 
 from cavefrag.shear_cell import attrition, lab
-from cavefrag.shear_cell.exponential_fit import fit_exponential
 
 PAPER = {"omega_hat": 0.03245, "omega_hat_se": 0.00027, "xi_b_study_xi": 0.0465, "xi_b_study_stress": 0.0393}
 """The paper's figures (§3.3) to compare with."""
@@ -34,10 +33,12 @@ def fit_table(
     """Fit law (3) + eq. (4) for every (study, ξ, σ_N) of ``plan``; return (fits, curves).
 
     fits: one row per fit (study, xi, sigma_n_pa, rate, rate_se, omega_hat, omega_hat_se, r2,
-    rms_residual, decay_at_end, relative_rms, r2_vs_work, relative_rms_vs_work, work_per_strain_j,
-    rate_per_joule, normalisation). ``r2``/``relative_rms`` judge eq. (4) against Γ; the ``_vs_work``
-    pair judges the same exponential against the mean normalised slip work, where only the
-    non-exponential part (particles attrited unevenly, the paper's ξ = 1 effect) remains.
+    rms_residual, decay_at_end, relative_rms, r2_vs_work, relative_rms_vs_work, fit_flag,
+    work_per_strain_j, rate_per_joule, normalisation). ``r2``/``relative_rms`` judge eq. (4) against Γ;
+    the ``_vs_work`` pair judges the same exponential against the mean normalised slip work, where only
+    the non-exponential part (particles attrited unevenly, the paper's ξ = 1 effect) remains.
+    ``fit_flag`` (:data:`cavefrag.shear_cell.attrition.FIT_FLAGS`) says whether ω̂ of the row can be
+    used: ``ok``, ``not_exponential`` (biased low) or ``no_decay`` (⟨M⟩ hardly moved: round-off).
     curves: ⟨M⟩(Γ) and the fitted curve per fit, for the charts.
     """
     rows, curves = [], []
@@ -49,10 +50,6 @@ def fit_table(
         scale = attrition.energy_scale(run.kn_n_per_m, run.radius_m, normalisation)
         mean_m = attrition.ensemble_mean(attrition.attritable_mass(run.slip_work_j, xi, scale))
         strain = np.concatenate([[0.0], run.strain])
-        # the same ⟨M⟩ against the mean normalised slip work instead of Γ: slip-rate fluctuations,
-        # common to every ξ, drop out, and what is left is the non-exponential part of the decay
-        work = np.concatenate([[0.0], np.cumsum(np.mean(run.slip_work_j / scale, axis=1))])
-        vs_work = fit_exponential(work, mean_m)
         rows.append(
             {
                 "study": study,
@@ -64,10 +61,11 @@ def fit_table(
                 "omega_hat_se": fit.omega_hat_se,
                 "r2": fit.r2,
                 "rms_residual": fit.rms_residual,
-                "decay_at_end": float(1.0 - mean_m[-1]),
-                "relative_rms": fit.rms_residual / max(float(1.0 - mean_m[-1]), 1e-300),
-                "r2_vs_work": vs_work.r2,
-                "relative_rms_vs_work": vs_work.rms_residual / max(float(1.0 - mean_m[-1]), 1e-300),
+                "decay_at_end": fit.decay_at_end,
+                "relative_rms": fit.relative_rms,
+                "r2_vs_work": fit.fit_vs_work.r2,
+                "relative_rms_vs_work": fit.relative_rms_vs_work,
+                "fit_flag": fit.flag,
                 "work_per_strain_j": fit.work_per_strain_j,
                 "rate_per_joule": fit.rate_per_joule,
                 "normalisation": normalisation,
@@ -98,15 +96,20 @@ def xi_b_summary(
 ) -> dict:
     """ω̂ and ξ_B = α_B/ω̂ for both studies, the normalisation-free rates, and the paper's values.
 
-    Study 1: ω̂ is the mean over its fits with ξ < 1 (the paper's "first three simulations"); the
-    ξ = 1 fit is reported for its quality. Study 2: ξ_B at each σ_N uses the one laboratory curve
+    Study 1: ω̂ is the mean over its fits with ξ < 1 (the paper's "first three simulations") that are
+    flagged ``ok`` (ValueError if none is); the ξ = 1 fit is reported for its quality, and every fit's
+    ``fit_flag`` is listed. Study 2: ξ_B at each σ_N uses the one laboratory curve
     (measured at ``lab_sigma_pa``), so only the value at the lab's stress is a like-for-like
     back-calculation; the others show how ω̂ grows with σ_N.
     """
     lab_fit = lab.lab_decay_rate(lab_strain, lab_fraction)
     alpha, alpha_se = lab_fit.rate, lab_fit.rate_se
     study1 = fits[fits.study == "xi"]
-    small = study1[study1.xi < 1.0]
+    below_1 = study1[study1.xi < 1.0]
+    small = below_1[below_1.fit_flag == attrition.FIT_OK]
+    if len(below_1) and not len(small):
+        flags = ", ".join(f"ξ = {x:g}: {f}" for x, f in zip(below_1.xi, below_1.fit_flag, strict=True))
+        raise ValueError(f"shear_cell.study_xi: no fit with ξ < 1 is flagged 'ok' ({flags}); ω̂ needs one")
     omega = float(small.omega_hat.mean())
     omega_se = float(np.sqrt(np.sum(small.omega_hat_se**2)) / len(small)) if len(small) else float("nan")
     spread = float((small.omega_hat.max() - small.omega_hat.min()) / omega) if len(small) else float("nan")
@@ -120,6 +123,7 @@ def xi_b_summary(
                 "sigma_n_pa": float(row.sigma_n_pa),
                 "omega_hat": float(row.omega_hat),
                 "omega_hat_se": float(row.omega_hat_se),
+                "fit_flag": str(row.fit_flag),
                 "xi_b": value,
                 "xi_b_se": se,
                 "lab_attrition_per_joule": attrition.attrition_per_joule(alpha, row.work_per_strain_j),
@@ -140,6 +144,8 @@ def xi_b_summary(
             "omega_hat_relative_spread_small_xi": spread,
             "xi_b": xi_b1,
             "xi_b_se": xi_b1_se,
+            "omega_hat_from_xi": [float(v) for v in small.xi],
+            "fit_flag": {f"{x:g}": str(f) for x, f in zip(study1.xi, study1.fit_flag, strict=True)},
             "r2_small_xi": [float(v) for v in small.r2],
             "r2_xi_ge_1": [float(v) for v in worst.r2],
             "relative_rms_small_xi": [float(v) for v in small.relative_rms],

@@ -29,6 +29,11 @@ lab_strain, lab_fraction = lab.read_lab_data(snakemake.input.lab)
 summary = xi_b_summary(fits, runs, lab_strain, lab_fraction, float(studies["study_xi"]["sigma_n_pa"]))
 summary["lab"]["csv"] = file_record(snakemake.input.lab)
 log.info("fits:\n%s", fits.to_string())
+for _, row in fits[fits.fit_flag != "ok"].iterrows():  # the fits table carries the flag (fit_flag)
+    log.warning(
+        "%s study, xi = %g, sigma_N = %g Pa: fit flagged %s (decay at end %.3g, relative rms vs work %.3g)",
+        row.study, row.xi, row.sigma_n_pa, row.fit_flag, row.decay_at_end, row.relative_rms_vs_work,
+    )  # fmt: skip
 fits.to_csv(snakemake.output.fits, index=False)
 curves.to_csv(snakemake.output.curves, index=False)
 write_json(snakemake.output.xi_b, summary)
