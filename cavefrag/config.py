@@ -192,6 +192,7 @@ def check_semantics(cfg: Mapping[str, Any]) -> None:
     _built("mine.report_months", config_checks.check_report_months, cfg["mine"])
     _built("cave.air_gap_table", config_checks.check_air_gap_table, cfg["cave"])
     _built("cave.sector", config_checks.check_cave_sector, cfg)
+    _built("shear_cell", config_checks.check_shear_cell, cfg)
     _built("measured.drawpoint", config_checks.check_measured_windows, cfg)
     _built("circuit.devices", config_checks.check_device_names, cfg["circuit"]["devices"])
     _built("circuit.devices", build_flowsheet, cfg["circuit"]["devices"], ore)

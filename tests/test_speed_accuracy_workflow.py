@@ -21,7 +21,9 @@ def study(tmp_path_factory):
     done = snakemake(root, "speed_accuracy", "--cores", "2")
     assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
     out = root / "results" / "ci" / "speed_accuracy"
-    tables = {name: pd.read_csv(out / f"{name}.csv") for name in ("shear_cell", "cave", "defaults")}
+    tables = {
+        name: pd.read_csv(out / f"{name}.csv") for name in ("shear_cell", "cave", "comminution", "defaults")
+    }
     return root, tables
 
 
@@ -72,12 +74,27 @@ def test_coarser_settings_have_errors_and_the_defaults_table_says_which_is_cheap
     coarse = cave[~cave.is_reference]
     assert (coarse[["p50_error", "p80_error", "passing_error_pp"]].max(axis=1) > 0.0).all()
     defaults = tables["defaults"]
-    assert len(defaults) == 10
+    assert len(defaults) == 12  # 5 shear-cell, 5 cave, 2 comminution knobs
     for _, row in defaults.iterrows():
         table = tables[row.study]
         rows = table[table.knob == row.knob]
         ok = rows[rows.budget_ratio <= 1.0]
         assert row.cheapest_wall_time_s == pytest.approx(ok.wall_time_s.min())
+
+
+def test_comminution_on_the_ci_histories(study) -> None:
+    """One product per element is the bins' reference and the default; more bins come closer to it;
+    the coarser 2√2 sieve ratio misses the CI grid's ratio-2 reference."""
+    _, tables = study
+    table = tables["comminution"].set_index(["knob", "value"])
+    assert table.loc[("energy_bins", 0.0), "is_reference"] and table.loc[("energy_bins", 0.0), "is_default"]
+    bins = table.loc["energy_bins"].drop(index=0.0)
+    assert (bins["passing_error_pp"] > 0.0).all()
+    assert bins.loc[64.0, "passing_error_pp"] < bins.loc[8.0, "passing_error_pp"]
+    assert table.loc[("size_ratio", 2.0), "is_reference"]
+    assert (
+        table.loc[("size_ratio", 2.8284271247461903), "passing_error_pp"] > bins.loc[8.0, "passing_error_pp"]
+    )
 
 
 def test_rerun_is_cached_and_a_budget_change_reruns_no_dem(study) -> None:

@@ -79,8 +79,10 @@ class DrawnSector:
         void_ratio = void_ratio_from_porosity(mine["bulk_porosity"])
         return cls(grid, primary, drawn, windows, n_drawpoints, void_ratio)
 
-    def predict(self, material: CaveMaterial) -> SectorPrediction:
-        """Per-stage PSDs per window and drawpoint (mass-weighted over the elements drawn there)."""
+    def predict(self, material: CaveMaterial, energy_bins: int | None = None) -> SectorPrediction:
+        """Per-stage PSDs per window and drawpoint (mass-weighted over the elements drawn there);
+        ``energy_bins``: None for every element's own product, else that many energy bins
+        (:func:`cavefrag.hybrid.windows.window_products`)."""
         n_w, n_dp = len(self.windows), self.n_drawpoints
         groups = self.drawn["window"].to_numpy() * n_dp + self.drawn["drawpoint"].to_numpy()
         masses = self.drawn["mass_kg"].to_numpy(float)
@@ -92,6 +94,7 @@ class DrawnSector:
             masses,
             groups,
             n_w * n_dp,
+            energy_bins=energy_bins,
         )
         mass = result.pop("mass_kg").reshape(n_w, n_dp)
         drawpoints = {stage: result[stage].reshape(n_w, n_dp, self.grid.n) for stage in CAVE_STAGES}

@@ -157,12 +157,11 @@ def study_settings(cfg: Mapping[str, Any], study: str) -> list[Setting]:
 def check_study_settings(cfg: Mapping[str, Any]) -> None:
     """Every setting of every study can be built, before anything runs: the cave study's sector keys
     against the ``cave.sector`` schema, then each setting's own checks (timestep against the critical
-    times, drawbell geometry, size-class count). Raises ValueError naming the setting."""
+    times, drawbell geometry, the cave's memory estimate, size-class count). Raises ValueError naming the setting."""
     import jsonschema
 
-    from cavefrag.cave.setup import CaveSetup, draw_params, settle_params
     from cavefrag.config import load_schema
-    from cavefrag.config_checks import check_size_class_count
+    from cavefrag.config_checks import check_cave_sector, check_size_class_count
     from cavefrag.shear_cell.setup import ShearCellSetup, dem_params
 
     sector_schema = load_schema()["properties"]["cave"]["properties"]["sector"]
@@ -173,7 +172,7 @@ def check_study_settings(cfg: Mapping[str, Any]) -> None:
         raise ValueError(f"config key 'speed_accuracy.cave.sector': {exc.message}") from None
     build = {
         "shear_cell": lambda c: ShearCellSetup.from_config(dem_params(c)),
-        "cave": lambda c: CaveSetup.from_config(settle_params(c), draw_params(c)),
+        "cave": check_cave_sector,  # the sector's own checks, its memory estimate included
         "comminution": lambda c: check_size_class_count(c["size_classes"]),
     }
     for study in STUDIES:

@@ -227,9 +227,42 @@ rule speed_accuracy_cave:
         "../scripts/speed_accuracy_cave.py"
 
 
+rule speed_accuracy_comminution:
+    input:
+        unpack(xi_b_input),
+        histories=f"{HISTORIES_DIR}/histories.h5",
+        draw_log=f"{HISTORIES_DIR}/draw_log.csv",
+        primary=psd_csv(PRIMARY_STAGE),
+    output:
+        table=f"{SA_RESULTS}/comminution.csv",
+        chart=report(
+            f"{SA_RESULTS}/comminution.png",
+            caption="../report/speed_accuracy.rst",
+            category="Speed and accuracy",
+        ),
+    params:
+        **HYBRID_PARAMS,
+        size_classes=config["size_classes"],
+        primary_psd=config["primary_psd"],
+        knob_values=SA["comminution"],
+        budget=SA["budget"],
+    log:
+        f"{LOGS}/speed_accuracy/comminution.log",
+    benchmark:
+        f"{SA_RESULTS}/benchmarks/comminution.tsv"
+    threads: 1
+    conda:
+        "../envs/cavefrag.yaml"
+    script:
+        "../scripts/speed_accuracy_comminution.py"
+
+
+SA_STUDIES = ["shear_cell", "cave", *(["comminution"] if DEM_CAVE else [])]
+
+
 rule speed_accuracy:
     input:
-        tables=[f"{SA_RESULTS}/{study}.csv" for study in ("shear_cell", "cave")],
+        tables=[f"{SA_RESULTS}/{study}.csv" for study in SA_STUDIES],
     output:
         defaults=f"{SA_RESULTS}/defaults.csv",
     params:

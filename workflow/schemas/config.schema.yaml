@@ -279,6 +279,7 @@ properties:
         properties:
           months: {type: array, minItems: 2, maxItems: 200, items: {type: number, minimum: 0, maximum: 600}, description: "draw months, increasing (month)"}
           height_m: {type: array, minItems: 2, maxItems: 200, items: {type: number, minimum: 0, maximum: 500}, description: "air gap at those months (m)"}
+      energy_bins: {type: [integer, "null"], minimum: 1, maximum: 100000, default: null, description: "null: one product per drawn element (exact); a number: elements grouped into this many bins of impact and shear energy per window, one product each (docs/speed_accuracy.md; the ξ back-analysis always uses the exact path)"}
       oversize_m:
         type: number
         exclusiveMinimum: 0

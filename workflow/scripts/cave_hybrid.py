@@ -20,8 +20,9 @@ xi, xi_record = shear_efficiency(cfg["cave"], xi_b)
 sector = DrawnSector.from_files(
     snakemake.input.histories, snakemake.input.draw_log, grid, primary, cfg["mine"], cfg["cave"]
 )
-prediction = sector.predict(CaveMaterial.from_config(cfg, xi=xi))
-contrast = sector.predict(CaveMaterial.from_config(cfg, xi=1.0))
+bins = cfg["cave"]["energy_bins"]
+prediction = sector.predict(CaveMaterial.from_config(cfg, xi=xi), energy_bins=bins)
+contrast = sector.predict(CaveMaterial.from_config(cfg, xi=1.0), energy_bins=bins)
 labels = [w.label for w in sector.windows]
 for k, label in enumerate(labels):
     for stage in CAVE_STAGES:
