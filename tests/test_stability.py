@@ -412,3 +412,16 @@ def test_check_memory_names_the_key_of_the_largest_part():
 def test_the_machine_memory_is_the_physical_memory_or_a_lower_limit():
     physical = os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
     assert 0 < memory.machine_memory_bytes() <= physical
+
+
+@pytest.mark.parametrize("energy", [float("nan"), -1.0])
+def test_a_nan_or_negative_specific_energy_is_refused_by_both_t10_laws(energy: float) -> None:
+    """A NaN energy once came out as a NaN PSD (then a misleading 'loses mass'); Shi–Kojovic took a
+    negative energy as 0."""
+    from cavefrag.comminution.breakage import t10_jk_pct, t10_shi_kojovic_pct
+
+    with pytest.raises(ValueError, match="specific energy must be ≥ 0 J/kg"):
+        t10_jk_pct([1.0, energy], 50.0, 1.0)
+    with pytest.raises(ValueError, match="specific energy must be ≥ 0 J/kg"):
+        t10_shi_kojovic_pct([1.0, energy], 0.1, 50.0, 0.01)
+    assert np.isfinite(t10_jk_pct([np.inf], 50.0, 1.0)).all()

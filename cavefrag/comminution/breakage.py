@@ -63,12 +63,19 @@ class Appearance:
         check_convention(self.low_energy)
 
 
+def _specific_energy(values: ArrayLike) -> NDArray[np.float64]:
+    """Specific energies (J/kg) as an array: NaN and negative values refused, +inf allowed (t10 → A)."""
+    energy = np.asarray(values, dtype=float)
+    bad = np.isnan(energy) | (energy < 0.0)
+    if np.any(bad):
+        raise ValueError(f"specific energy must be ≥ 0 J/kg, got {float(energy[bad].flat[0])!r}")
+    return energy
+
+
 def t10_jk_pct(specific_energy_j_per_kg: ArrayLike, a_pct: float, b_t_per_kwh: float) -> NDArray[np.float64]:
     """Eq. (2): t10 = A (1 − exp(−b·Ecs)) with Ecs in kWh/t (converted from J/kg here)."""
     _check_ab(a_pct, b_t_per_kwh)
-    energy = np.asarray(specific_energy_j_per_kg, dtype=float)
-    if np.any(energy < 0.0):
-        raise ValueError(f"specific energy must be ≥ 0 J/kg, got {float(np.min(energy))!r}")
+    energy = _specific_energy(specific_energy_j_per_kg)
     ecs = kwh_per_t_from_j_per_kg(energy)
     return a_pct * -np.expm1(-b_t_per_kwh * ecs)
 
@@ -89,7 +96,7 @@ def t10_shi_kojovic_pct(
     """
     _check_ab(m_pct, f_mat_kg_per_j_m)
     checks.non_negative("e_min_j_per_kg", e_min_j_per_kg)
-    excess = np.maximum(np.asarray(specific_energy_j_per_kg, dtype=float) - e_min_j_per_kg, 0.0)
+    excess = np.maximum(_specific_energy(specific_energy_j_per_kg) - e_min_j_per_kg, 0.0)
     return m_pct * -np.expm1(-f_mat_kg_per_j_m * np.asarray(size_m, dtype=float) * impacts * excess)
 
 
