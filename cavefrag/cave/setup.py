@@ -23,7 +23,13 @@ from cavefrag.cave.geometry import SectorGeometry
 from cavefrag.comminution.energy import bulk_density
 from cavefrag.constants import STANDARD_GRAVITY_M_S2
 from cavefrag.liggghts.decks import Choice, DeckPath, Records, SlotValue
-from cavefrag.liggghts.timestep import check_timestep, damping_ratio, linear_contact_time_s, rayleigh_time_s
+from cavefrag.liggghts.timestep import (
+    DECK_CHECK_SLACK,
+    check_timestep,
+    damping_ratio,
+    linear_contact_time_s,
+    rayleigh_time_s,
+)
 from cavefrag.shear_cell.setup import distinct_primes
 
 TEMPLATE = "cave_sector.in"
@@ -324,7 +330,7 @@ def deck_values(setup: CaveSetup, files: Mapping[str, str]) -> dict[str, SlotVal
         "friction": setup.friction,
         "rolling_friction": setup.rolling_friction,
         "timestep_s": setup.timestep_s,
-        "rayleigh_fraction": setup.rayleigh_fraction,
+        "rayleigh_fraction": setup.rayleigh_fraction * DECK_CHECK_SLACK,
         "gravity_m_s2": STANDARD_GRAVITY_M_S2,
         "density_kg_m3": setup.density_kg_m3,
         "radius_small_m": setup.radius_small_m,

@@ -28,6 +28,12 @@ def linear_contact_time_s(effective_mass_kg: float, kn_n_per_m: float, restituti
     return math.pi / (omega0 * math.sqrt(1.0 - zeta**2))
 
 
+DECK_CHECK_SLACK = 1.0 + 1.0e-6
+"""The decks' own `fix check/timestep/gran` limit is ``rayleigh_fraction`` × this: a timestep our
+check allows at exactly the limit must not trip LIGGGHTS's check on the last digit of its own
+Rayleigh time (seen at timestep_fraction = rayleigh_fraction = 0.2: "time-step is 20.000000 %")."""
+
+
 def check_timestep(timestep_s: float, limits_s: dict[str, float], fraction: float) -> None:
     """Refuse ``timestep_s`` above ``fraction`` × each limit; the message gives the largest allowed value.
 

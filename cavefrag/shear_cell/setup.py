@@ -16,7 +16,13 @@ from typing import Any
 from cavefrag.constants import STANDARD_GRAVITY_M_S2
 from cavefrag.liggghts.contact import CONTACT_MODELS, ContactLaw
 from cavefrag.liggghts.decks import Choice, DeckPath, Identifiers, SlotValue
-from cavefrag.liggghts.timestep import check_timestep, damping_ratio, linear_contact_time_s, rayleigh_time_s
+from cavefrag.liggghts.timestep import (
+    DECK_CHECK_SLACK,
+    check_timestep,
+    damping_ratio,
+    linear_contact_time_s,
+    rayleigh_time_s,
+)
 
 TEMPLATE = "shear_cell.in"
 SAMPLE_TYPE, PLATE_TYPE = 1, 2
@@ -228,7 +234,7 @@ def deck_values(
         "friction": setup.friction,
         "timestep_s": setup.timestep_s,
         "check_every": 1000,
-        "rayleigh_fraction": setup.rayleigh_fraction,
+        "rayleigh_fraction": setup.rayleigh_fraction * DECK_CHECK_SLACK,
         "length_x_m": setup.length_x_m,
         "length_y_m": setup.length_y_m,
         "height_m": fill_top + 4.0 * plate_diameter,

@@ -148,6 +148,15 @@ def test_unrefused_blow_up_fails_with_the_liggghts_error(setup, tmp_path):
     assert "ERROR" in (tmp_path / "compact.log.screen").read_text()
 
 
+def test_a_timestep_at_exactly_the_allowed_limit_runs(tmp_path):
+    """timestep_fraction = rayleigh_fraction passes our check; LIGGGHTS's own check of the same limit
+    once refused it on the last digit ("time-step is 20.000000 % of rayleigh time")."""
+    at_limit = cell(numerics={"timestep_fraction": 0.2, "rayleigh_fraction": 0.2})
+    at_limit = dataclasses.replace(at_limit, settle_steps=2000, ramp_steps=1000, hold_steps=1000)
+    compact = run_compaction(at_limit, SIGMA_N_PA, tmp_path, tmp_path / "compact.log")
+    assert compact["inserted"] == at_limit.particles
+
+
 def test_two_ranks_give_a_valid_compaction(setup, tmp_path):
     parallel = dataclasses.replace(setup, settle_steps=2000, ramp_steps=1000, hold_steps=1000)
     compact = run_compaction(parallel, SIGMA_N_PA, tmp_path, tmp_path / "compact.log", ranks=2)
