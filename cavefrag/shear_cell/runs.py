@@ -217,6 +217,38 @@ def read_shear_run(setup: ShearCellSetup, workdir: str | Path, start_step: int) 
     )
 
 
+ENERGY_BALANCE_TOLERANCE = 0.05
+"""Largest |unaccounted energy| / plate shear work of a shear run. A sound run leaves 0.04 % (default
+cell, dt = 0.1 of the Rayleigh time); at dt = 0.2 of it the integration gains energy: slip work 96×
+the plate work, unaccounted −50.8 J against 0.15 J, ω̂ 64× too large (speed_accuracy study)."""
+
+STRAIN_TOLERANCE = 0.05
+"""Largest shortfall of the history's final strain below ``strain_target`` (relative): a run cut
+short (e.g. a SIGTERM, which LIGGGHTS answers by a forced restart and a normal exit) is refused."""
+
+
+def check_shear_run(history: ShearHistory, setup: ShearCellSetup) -> dict[str, float]:
+    """The shear run's energy budget (:meth:`ShearHistory.energy_balance`), after refusing a run whose
+    energy does not balance (an unstable timestep) or that stopped short of its strain target."""
+    balance = history.energy_balance()
+    plate = balance["plate_shear_work_j"]
+    unaccounted = balance["unaccounted_j"]
+    if not abs(unaccounted) <= ENERGY_BALANCE_TOLERANCE * abs(plate):
+        raise ValueError(
+            f"the shear run's energy does not balance: {unaccounted:.3g} J unaccounted against "
+            f"{plate:.3g} J of plate work (slip {balance['slip_work_j']:.3g} J, damping "
+            f"{balance['damping_j']:.3g} J): the integration is unstable; lower numerics.timestep_fraction "
+            f"(dt = {setup.timestep_s:.3g} s)"
+        )
+    reached = float(history.strain[-1])
+    if reached < (1.0 - STRAIN_TOLERANCE) * setup.strain_target:
+        raise ValueError(
+            f"the shear run reached a strain of {reached:.3g} of its target {setup.strain_target:g}: "
+            "it was cut short (interrupted, or its dumps are incomplete)"
+        )
+    return balance
+
+
 READ_BYTES_PER_PARTICLE_SAMPLE = 800
 """Peak memory of :func:`read_shear_run` per particle and sample (B): every atom and contact frame is
 held at once (measured: 4.5 GB for 1500 particles × 3760 samples)."""

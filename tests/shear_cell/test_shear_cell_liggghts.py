@@ -15,6 +15,7 @@ from cavefrag.liggghts.runner import LiggghtsError, RunResult, check_inserted
 from cavefrag.shear_cell.history import history_datasets, load_history
 from cavefrag.shear_cell.runs import (
     SERVO_TOLERANCE,
+    check_shear_run,
     read_shear_run,
     run_compaction,
     run_shear,
@@ -88,6 +89,28 @@ def test_energy_budget_closes_on_the_plate_work(which, request):
     balance = history.energy_balance()
     closure = balance["unaccounted_j"] / balance["plate_shear_work_j"]
     assert abs(closure) < BUDGET_TOLERANCE, balance
+
+
+def test_a_sound_run_passes_the_checks_and_a_cut_short_one_is_refused(setup, sheared):
+    """A run stopped before its strain target (LIGGGHTS answers a SIGTERM with a forced restart and
+    a normal exit) must not become a history: the check compares the reached strain with the target."""
+    _, _, history, _ = sheared
+    assert check_shear_run(history, setup) == history.energy_balance()
+    half = history.step.size // 2
+    per_sample = [f.name for f in dataclasses.fields(history) if np.shape(getattr(history, f.name))[:1] == (
+        history.step.size,)]  # fmt: skip
+    cut = dataclasses.replace(history, **{name: getattr(history, name)[:half] for name in per_sample})
+    with pytest.raises(ValueError, match=r"reached a strain of 0\.7\d* of its target 1\.5: it was cut short"):
+        check_shear_run(cut, setup)
+
+
+def test_an_unstable_timestep_fails_the_energy_balance(tmp_path):
+    """dt = 0.2 of the Rayleigh time passes the timestep check (its limit) but the integration gains
+    energy; the energy balance refuses the run instead of reporting its ω̂."""
+    fast = cell(strain_target=1.5, numerics={"timestep_fraction": 0.2, "rayleigh_fraction": 0.2})
+    _, _, history, _ = _shear(fast, SIGMA_N_PA, tmp_path)
+    with pytest.raises(ValueError, match="energy does not balance"):
+        check_shear_run(history, fast)
 
 
 def test_stiff_cell_compaction_holds_until_the_plate_has_arrived(tmp_path):

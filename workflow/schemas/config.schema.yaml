@@ -516,7 +516,7 @@ properties:
           sigma_n_pa: {type: number, exclusiveMinimum: 0, maximum: 1.0e+8, default: 24800.0, description: "normal stress of every run (Pa)"}
           xi: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.1, description: "ξ of the ω̂ fit (-)"}
           particles: {$ref: "#/$defs/study_integers", default: [500, 1000, 3000]}
-          timestep_fraction: {$ref: "#/$defs/study_fractions", default: [0.2, 0.05]}
+          timestep_fraction: {$ref: "#/$defs/study_fractions", default: [0.2, 0.15, 0.05]}
           sample_every_steps: {$ref: "#/$defs/study_integers", default: [200, 100, 25]}
           strain_target: {$ref: "#/$defs/study_numbers", default: [6.25, 12.5, 50.0]}
           kn_n_per_m: {$ref: "#/$defs/study_numbers", default: [375.0, 750.0, 3000.0, 6000.0]}
