@@ -168,7 +168,8 @@ def check_draw_complete(summary: dict, setup: CaveSetup) -> None:
         if month < setup.draw_months
     ]
     raise HangUpError(
-        f"the draw stopped after {summary['events']} of at most {summary['max_events']} events with "
+        f"the draw stopped after {summary['events']} events (it stops when no element is drawn for "
+        f"{setup.hang_up_idle_events()} events in a row, or at {summary['max_events']}) with "
         f"drawpoint {', '.join(short)} of {setup.draw_months:g} months: a drawpoint hung up (its "
         "extraction zone stayed empty); widen cave.sector.opening_m or use smaller elements",
         summary,

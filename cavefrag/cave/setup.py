@@ -34,6 +34,11 @@ from cavefrag.shear_cell.setup import distinct_primes
 
 TEMPLATE = "cave_sector.in"
 BOUNDARIES = ("periodic", "walls")
+HANG_UP_IDLE_S = 60.0
+"""DEM time (s) with no element drawn at any drawpoint after which the draw is a hang-up: a zone
+refills in 1–3 s of free fall; before this bound a hung-up 12-month draw ran to ``max_events``
+(46 844 events, 24 min) before it failed (speed_accuracy study, event_steps = 200)."""
+
 MIN_OPENING_DIAMETERS = 3.0
 """The DEM opening is at least this many largest-element diameters: material elements arch over a
 narrower opening and the draw stops (a 4.5 m opening is 1.3 diameters of 1.7 m radius elements)."""
@@ -269,6 +274,11 @@ class CaveSetup:
         small = self.element_mass_kg(self.radius_small_m)
         return int(10 * drawn / small / self.geometry.n_drawpoints) + 100
 
+    def hang_up_idle_events(self) -> int:
+        """Consecutive events without any element drawn after which the deck stops the draw as hung
+        up (:data:`HANG_UP_IDLE_S` of DEM time)."""
+        return math.ceil(HANG_UP_IDLE_S / (self.event_steps * self.timestep_s))
+
 
 @dataclass(frozen=True)
 class DrawpointZone:
@@ -356,6 +366,7 @@ def deck_values(setup: CaveSetup, files: Mapping[str, str]) -> dict[str, SlotVal
         "event_steps": setup.event_steps,
         "sample_every_steps": setup.event_steps * setup.sample_every_events,
         "max_events": setup.max_events(),
+        "hang_up_idle_events": setup.hang_up_idle_events(),
         "total_rate_kg_per_month": setup.total_rate_kg_per_month,
         "draw_months": setup.draw_months,
         "extraction_bottom_m": -r_large,

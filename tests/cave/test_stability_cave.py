@@ -61,11 +61,13 @@ def test_a_drawpoint_whose_flow_stops_fails_the_draw_with_its_month(
     assert complete["slowest_month"] >= setup.draw_months > 0.0
     assert complete["events"] < setup.max_events()
     # an extraction zone below the element centres stays empty: nothing is ever drawn
-    hung = dataclasses.replace(setup, extraction_height_m=0.01)
-    n = hung.max_events()
-    message = rf"after {n} of at most {n} events with drawpoint 0 at month 0 of 0\.01 months: .* hung up"
+    # a month of draw: the event bound is far away, so the deck's idle-events stop must end it
+    hung = dataclasses.replace(setup, extraction_height_m=0.01, draw_months=1.0)
+    n = hung.hang_up_idle_events()
+    assert n < hung.max_events() / 4
+    message = rf"after {n} events \(it stops when no element is drawn for {n} events in a row.* hung up"
     with pytest.raises(HangUpError, match=message) as error:
         run_draw(hung, root, tmp_path / "hung", tmp_path / "hung.log")
     summary = error.value.summary
-    assert summary["events"] == summary["max_events"] == hung.max_events()  # the loop is bounded
+    assert summary["events"] == n and summary["max_events"] == hung.max_events()
     assert summary["drawpoint_months"] == [0.0] and summary["drawn_kg_liggghts"] == 0.0
