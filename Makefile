@@ -8,10 +8,11 @@ STAMP := $(VENV)/.cavefrag-installed
 CORES ?= all
 # a mine file (or an overlay with base:), or files merged in order: make run CONFIG="a.yaml b.yaml"
 CONFIG ?= config/config.yaml
+REPORT ?= results/report.html
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 APT_PACKAGES := liggghts openmpi-bin python3-venv python3-pip
 
-.PHONY: run test lint system setup clean
+.PHONY: run test lint report system setup clean
 
 run: setup
 	$(BIN)/python -m cavefrag.validate $(CONFIG)
@@ -23,6 +24,10 @@ test: setup
 lint: setup
 	$(BIN)/ruff check .
 	$(BIN)/snakemake --lint
+
+# The self-contained HTML report of the finished run of CONFIG (every chart with its caption).
+report: setup
+	$(BIN)/snakemake --configfile $(CONFIG) --report $(REPORT)
 
 setup: system $(STAMP)
 

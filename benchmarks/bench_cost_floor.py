@@ -46,8 +46,9 @@ def bare_deck(deck: Path, out: Path) -> Path:
     return out
 
 
-def bare_run(deck: Path, source_dir: Path, bare_dir: Path, inputs: list[str]) -> float:
-    """Wall time (s) of ``deck`` stripped of sampling, run in ``bare_dir`` with ``inputs`` copied in."""
+def bare_run(deck: Path, source_dir: Path, bare_dir: Path, inputs: list[str], ranks: int = 1) -> float:
+    """Wall time (s) of ``deck`` stripped of sampling, run in ``bare_dir`` with ``inputs`` copied in,
+    on ``ranks`` MPI ranks (the same as the whole chain's)."""
     bare_dir.mkdir(parents=True, exist_ok=True)
     for name in inputs:
         target = bare_dir / name
@@ -55,7 +56,13 @@ def bare_run(deck: Path, source_dir: Path, bare_dir: Path, inputs: list[str]) ->
         shutil.copy2(source_dir / name, target)
     stripped = bare_deck(deck, bare_dir / deck.name)
     t0 = time.perf_counter()
-    run_liggghts(stripped, bare_dir, bare_dir / (deck.stem + ".log"), output_dirs=("frames", "drawn", "post"))
+    run_liggghts(
+        stripped,
+        bare_dir,
+        bare_dir / (deck.stem + ".log"),
+        ranks=ranks,
+        output_dirs=("frames", "drawn", "post"),
+    )
     return time.perf_counter() - t0
 
 
@@ -75,6 +82,7 @@ def shear_cell(cfg: dict, root: Path) -> dict:
     bare_shear = bare_run(work / "shear.in", work, root / "shear_bare", ["compacted.restart"])
     return {
         "scene": "shear_cell",
+        "ranks": 1,
         "atoms": setup.particles,
         "steps": result.steps,
         "sample_every_steps": setup.sample_every_steps,
@@ -104,12 +112,15 @@ def cave(cfg: dict, root: Path, ranks: int) -> dict:
     )
     t3 = time.perf_counter()
     meshes = [str(p.relative_to(settle_dir)) for p in (settle_dir / "meshes").glob("*")]
-    bare_settle = bare_run(settle_dir / "settle.in", settle_dir, root / "cave_bare_settle", meshes)
+    bare_settle = bare_run(settle_dir / "settle.in", settle_dir, root / "cave_bare_settle", meshes, ranks)
     restart = [str(p.relative_to(draw_dir)) for p in draw_dir.glob("*.restart")]
     draw_meshes = [str(p.relative_to(draw_dir)) for p in (draw_dir / "meshes").glob("*")]
-    bare_draw = bare_run(draw_dir / "draw.in", draw_dir, root / "cave_bare_draw", restart + draw_meshes)
+    bare_draw = bare_run(
+        draw_dir / "draw.in", draw_dir, root / "cave_bare_draw", restart + draw_meshes, ranks
+    )
     return {
         "scene": "cave",
+        "ranks": ranks,
         "atoms": state["elements"],
         "steps": draw["draw_end_step"] - draw["draw_start_step"],
         "sample_every_steps": setup.event_steps * setup.sample_every_events,

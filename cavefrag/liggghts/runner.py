@@ -1,4 +1,10 @@
-"""Run LIGGGHTS: serial or ``mpirun -np N``, line-buffered log, errors raised with their text.
+"""Run LIGGGHTS: serial, ``mpirun -np N`` or ``srun -n N``; line-buffered log, errors raised with their text.
+
+The MPI launcher is one of :data:`LAUNCHERS`: ``mpirun`` (OpenMPI, the default: a workstation) or
+``srun`` (inside a SLURM allocation: the snakemake-executor-plugin-slurm convention of a rule with
+``resources: tasks=N, mpi="srun"``). A workflow job finds its ranks and launcher with
+:func:`job_launch`; callers that cannot pass ``launcher=`` down to :func:`run_liggghts` set it for
+a block with :func:`mpi_launcher`.
 
 The log file is written by LIGGGHTS itself (``-log``); the screen output is streamed line by line
 into ``<log>.screen`` so that an ERROR line reaches disk even when the run aborts. Wall time and
@@ -7,18 +13,31 @@ atom-steps per second come from LIGGGHTS's "Loop time" lines.
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import logging
 import re
 import shutil
 import subprocess
 import time
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 LOG = logging.getLogger(__name__)
 _LOOP = re.compile(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms")
 _MARK = re.compile(r"^CAVEFRAG (\w+) (.*)$")
+
+LAUNCHERS = ("mpirun", "srun")
+"""The MPI launchers a run may use; anything else is refused (never pasted into a command)."""
+DEFAULT_LAUNCHER = "mpirun"
+_LAUNCHER: contextvars.ContextVar[str] = contextvars.ContextVar("liggghts_launcher", default=DEFAULT_LAUNCHER)
+
+
+SIGNAL_CAUGHT = "SIGINT/SIGTERM caught"
+"""What LIGGGHTS prints when it is sent SIGINT or SIGTERM (Ctrl-C, a cluster's time limit, a killed
+job): it then writes a forced restart and ends with a normal "Loop time" line and exit code 0, so
+without this check a cut-short run would pass as finished."""
 
 
 class LiggghtsError(RuntimeError):
@@ -42,10 +61,61 @@ class RunResult:
         return self.atom_steps / self.loop_time_s if self.loop_time_s > 0 else float("nan")
 
 
-def liggghts_command(deck: Path, log_path: Path, ranks: int = 1) -> list[str]:
-    """The command line: ``liggghts -in deck -log log`` under ``mpirun -np ranks`` when ranks > 1."""
+def check_launcher(launcher: object) -> str:
+    """``launcher`` if it is one of :data:`LAUNCHERS`, else ValueError naming the choices."""
+    if not isinstance(launcher, str) or launcher not in LAUNCHERS:
+        raise ValueError(f"MPI launcher must be one of {', '.join(LAUNCHERS)}, got {launcher!r}")
+    return launcher
+
+
+def check_ranks(ranks: object) -> int:
+    """``ranks`` if it is a positive integer, else ValueError."""
     if not isinstance(ranks, int) or isinstance(ranks, bool) or ranks < 1:
         raise ValueError(f"ranks must be a positive integer, got {ranks!r}")
+    return ranks
+
+
+@contextlib.contextmanager
+def mpi_launcher(launcher: str) -> Iterator[str]:
+    """Within the block, :func:`run_liggghts` calls without ``launcher=`` use ``launcher``."""
+    token = _LAUNCHER.set(check_launcher(launcher))
+    try:
+        yield launcher
+    finally:
+        _LAUNCHER.reset(token)
+
+
+def job_launch(threads: int, tasks: int | None = None, mpi: str | None = None) -> tuple[int, str]:
+    """MPI ranks and launcher of a workflow job from its ``threads`` and ``resources`` (tasks, mpi).
+
+    With ``mpi = "srun"`` the ranks are ``tasks``: the SLURM allocation holds that many tasks, and
+    the job's threads may be capped by the submitting host's ``--cores``. Otherwise (``mpirun``, or
+    no ``mpi`` resource: a 1-rank run) the ranks are the job's threads, which Snakemake caps at
+    ``--cores`` on a workstation. ``tasks`` > 1 without ``mpi`` is refused: the run would
+    silently use one rank of a many-task allocation.
+    """
+    if mpi is None:
+        if tasks is not None and check_ranks(tasks) > 1:  # profiles/slurm's mpi saw threads = 1
+            raise ValueError(
+                f"this LIGGGHTS job has resources.tasks = {tasks} but no mpi launcher (its threads were "
+                "capped at 1, e.g. by --cores 1): give it at least 2 threads"
+            )
+        return check_ranks(threads), DEFAULT_LAUNCHER
+    launcher = check_launcher(mpi)
+    if launcher == "srun":
+        if tasks is None:
+            raise ValueError("an srun job needs resources.tasks (its MPI ranks); none was given")
+        return check_ranks(tasks), launcher
+    return check_ranks(threads), launcher
+
+
+def liggghts_command(
+    deck: Path, log_path: Path, ranks: int = 1, launcher: str = DEFAULT_LAUNCHER
+) -> list[str]:
+    """The command line: ``liggghts -in deck -log log``, under ``mpirun -np ranks`` or
+    ``srun -n ranks`` (``launcher``, one of :data:`LAUNCHERS`) when ranks > 1."""
+    check_ranks(ranks)
+    check_launcher(launcher)
     binary = shutil.which("liggghts")
     if binary is None:
         raise LiggghtsError(
@@ -56,6 +126,11 @@ def liggghts_command(deck: Path, log_path: Path, ranks: int = 1) -> list[str]:
     core = [stdbuf, "-oL", "-eL", *core] if stdbuf else core
     if ranks == 1:
         return core
+    if launcher == "srun":
+        srun = shutil.which("srun")
+        if srun is None:
+            raise LiggghtsError("srun is not on PATH: the srun launcher runs inside a SLURM allocation")
+        return [srun, "-n", str(ranks), *core]
     mpirun = shutil.which("mpirun")
     if mpirun is None:
         raise LiggghtsError("mpirun is not on PATH (Debian package openmpi-bin)")
@@ -69,14 +144,19 @@ def run_liggghts(
     ranks: int = 1,
     output_dirs: Sequence[str | Path] = (),
     timeout_s: float | None = None,
+    launcher: str | None = None,
 ) -> RunResult:
-    """Run ``deck`` in ``workdir``; raise :class:`LiggghtsError` with the ERROR line on failure."""
+    """Run ``deck`` in ``workdir``; raise :class:`LiggghtsError` with the ERROR line on failure.
+
+    ``launcher`` (when ranks > 1): one of :data:`LAUNCHERS`; None takes the one set by
+    :func:`mpi_launcher`, ``mpirun`` outside such a block."""
     workdir = Path(workdir).resolve()
     log_path = Path(log_path).resolve()
     log_path.parent.mkdir(parents=True, exist_ok=True)
     for folder in output_dirs:  # LIGGGHTS does not create output folders
         (workdir / folder).mkdir(parents=True, exist_ok=True)
-    command = liggghts_command(Path(deck).resolve(), log_path, ranks)
+    launcher = _LAUNCHER.get() if launcher is None else launcher
+    command = liggghts_command(Path(deck).resolve(), log_path, ranks, launcher)
     screen_path = log_path.with_name(log_path.name + ".screen")
     LOG.info("running %s", " ".join(command))
     start = time.perf_counter()
@@ -95,7 +175,12 @@ def run_liggghts(
         continuation = 0
         for line in process.stdout:
             screen.write(line)
-            if "ERROR" in line:
+            if line.startswith(SIGNAL_CAUGHT):
+                error_lines.append(
+                    "stopped by SIGINT/SIGTERM (LIGGGHTS then writes a forced restart and exits as if done): "
+                    "the run is incomplete"
+                )
+            elif "ERROR" in line:
                 error_lines.append(line.strip())
                 continuation = 3  # LIGGGHTS continues long messages on indented lines
             elif continuation and line.startswith(" "):

@@ -157,7 +157,8 @@ def study_settings(cfg: Mapping[str, Any], study: str) -> list[Setting]:
 def check_study_settings(cfg: Mapping[str, Any]) -> None:
     """Every setting of every study can be built, before anything runs: the cave study's sector keys
     against the ``cave.sector`` schema, then each setting's own checks (timestep against the critical
-    times, drawbell geometry, the cave's memory estimate, size-class count). Raises ValueError naming the setting."""
+    times, drawbell geometry, the cave's memory estimate, size-class count). Raises ValueError
+    naming the setting."""
     import jsonschema
 
     from cavefrag.config import load_schema

@@ -33,6 +33,10 @@ BUDGETED: dict[str, dict[str, str]] = {
 RATIO_FLOOR = 1.0e-3
 """Error/budget drawn at this value when it is smaller (the reference itself is 0) on the log axis."""
 
+COST_TIE = 0.10
+"""A default within budget is kept unless a setting within budget is more than this fraction cheaper:
+single timings of a setting scatter by about this much from run to run on a shared machine."""
+
 FINES_SIZE_M = 1.0e-3
 """The 'fines' sieve of the PSD figures (1 mm)."""
 
@@ -82,8 +86,9 @@ def pareto_front(cost: ArrayLike, error: ArrayLike) -> NDArray[np.bool_]:
 
 
 def annotate(table: pd.DataFrame, study: str, budget: Mapping[str, float]) -> pd.DataFrame:
-    """The table with ``budget_ratio``, ``within_budget``, ``pareto`` (per knob) and ``chosen`` (the
-    cheapest setting within budget, per knob) added."""
+    """The table with ``budget_ratio``, ``within_budget``, ``pareto`` (per knob) and ``chosen`` added:
+    per knob the cheapest setting within budget, or the default when it is within budget and costs
+    at most :data:`COST_TIE` more than that one."""
     out = table.copy()
     out["budget_ratio"] = budget_ratio(out, study, budget)
     out["within_budget"] = out["budget_ratio"] <= 1.0
@@ -93,7 +98,13 @@ def annotate(table: pd.DataFrame, study: str, budget: Mapping[str, float]) -> pd
         out.loc[rows.index, "pareto"] = pareto_front(rows["wall_time_s"], rows["budget_ratio"])
         ok = rows[rows["within_budget"]]
         if len(ok):
-            out.loc[ok["wall_time_s"].idxmin(), "chosen"] = True
+            cheapest = ok["wall_time_s"].idxmin()
+            default = ok[ok["is_default"]]
+            keep = (
+                len(default)
+                and default["wall_time_s"].iloc[0] <= (1.0 + COST_TIE) * ok.loc[cheapest, "wall_time_s"]
+            )
+            out.loc[default.index[0] if keep else cheapest, "chosen"] = True
     return out
 
 

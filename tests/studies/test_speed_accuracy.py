@@ -118,3 +118,14 @@ def test_chart_is_drawn(tmp_path) -> None:
 
     image = matplotlib.image.imread(path)
     assert image.shape[1] > 800 and image[..., :3].std() > 0.05  # a drawn figure, not a blank page
+
+
+def test_a_default_within_budget_is_kept_against_a_setting_cheaper_only_by_timing_scatter() -> None:
+    rows = table()
+    rows.loc[rows.knob == "a", "wall_time_s"] = [1.95, 2.0, 3.0, 4.0]  # 2.5 % cheaper than the default
+    rows.loc[0, "omega_hat_error"] = 0.01  # now within budget too
+    chosen = annotate(rows, "shear_cell", BUDGET)
+    assert chosen.loc[chosen.chosen & (chosen.knob == "a"), "value"].tolist() == [2.0]  # the default stays
+    rows.loc[0, "wall_time_s"] = 1.0  # half the cost: worth the change
+    chosen = annotate(rows, "shear_cell", BUDGET)
+    assert chosen.loc[chosen.chosen & (chosen.knob == "a"), "value"].tolist() == [1.0]

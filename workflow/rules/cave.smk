@@ -16,7 +16,9 @@ if DEM_CAVE:
             f"{CAVE_LOGS}/settle.log",
         benchmark:
             f"results/cave/benchmarks/settle_{SETTLE_HASH}.tsv"
-        threads: CAVE_RANKS
+        threads: LIGGGHTS_RANKS["cave"]
+        resources:
+            **mpi_resources("cave"),
         conda:
             "../envs/cavefrag.yaml"
         script:
@@ -38,7 +40,9 @@ if DEM_CAVE:
             f"{CAVE_LOGS}/draw_{DRAW_HASH}.log",
         benchmark:
             f"results/cave/benchmarks/draw_{DRAW_HASH}.tsv"
-        threads: CAVE_RANKS
+        threads: LIGGGHTS_RANKS["cave"]
+        resources:
+            **mpi_resources("cave"),
         conda:
             "../envs/cavefrag.yaml"
         script:

@@ -78,7 +78,6 @@ CAVE_ZONES = dict(config["cave"]["zones"])
 SETTLE_HASH = config_hash(CAVE_SETTLE)
 DRAW_HASH = config_hash({"settle": CAVE_SETTLE, "draw": CAVE_DRAW})
 HISTORIES_HASH = config_hash({"draw": DRAW_HASH, "zones": CAVE_ZONES})
-CAVE_RANKS = config["cave"]["dem"]["ranks"]
 SETTLE_DIR = f"results/cave/settle_{SETTLE_HASH}"
 DRAW_DIR = f"{SETTLE_DIR}/draw_{DRAW_HASH}"
 HISTORIES_DIR = f"{DRAW_DIR}/histories_{HISTORIES_HASH}"
@@ -86,7 +85,9 @@ CAVE_LOGS = f"logs/cave/settle_{SETTLE_HASH}"
 HYBRID_PARAMS = {
     "mine": {k: config["mine"][k] for k in ("name", "rock_density_kg_m3", "bulk_porosity", "report_months")},
     "ore": config["ore"],
-    "cave": {k: config["cave"][k] for k in ("shear_efficiency_xi", "air_gap_m", "air_gap_table", "nominal")},
+    "cave": {
+        k: config["cave"][k] for k in ("shear_efficiency_xi", "air_gap_m", "air_gap_table", "nominal", "energy_bins")
+    },
 }
 XI_FROM_SHEAR_CELL = config["cave"]["shear_efficiency_xi"] == "from_shear_cell"
 
@@ -100,3 +101,26 @@ def hybrid_outputs():
 
 def xi_b_input(wildcards):
     return {"xi_b": f"{SHEAR_RESULTS}/xi_b.json"} if XI_FROM_SHEAR_CELL else {}
+
+
+# ==== MPI launch of the LIGGGHTS rules (issue 8 item 4) ===========================================
+# The ONE place the LIGGGHTS rules get their MPI ranks: every rule that runs LIGGGHTS has
+#     threads: LIGGGHTS_RANKS["<scene>"]
+#     resources: **mpi_resources("<scene>")        (tasks = ranks, mpi = launcher)
+# with the scene's ranks from the mine config (shear_cell.ranks, cave.dem.ranks). Locally the
+# launcher is mpirun and the ranks are the threads Snakemake grants (capped by --cores);
+# profiles/slurm sets mpi = srun per rule and the ranks are then the `tasks` of the SLURM allocation
+# (cavefrag.liggghts.runner.job_launch). A 1-rank run has no `mpi` resource: LIGGGHTS runs without
+# a launcher, and the SLURM plugin submits it as a plain job (it refuses MPI jobs of 1 task).
+LIGGGHTS_RANKS = {
+    "shear_cell": config["shear_cell"]["ranks"],
+    "cave": config["cave"]["dem"]["ranks"],
+}
+MPI_LAUNCHER = "mpirun"  # the local default; profiles/slurm overrides `mpi` per rule
+
+
+def mpi_resources(scene):
+    """The `resources` of the LIGGGHTS rules of `scene` (shear_cell or cave), i.e. tasks = its
+    ranks and mpi = the launcher (only when ranks > 1)."""
+    ranks = LIGGGHTS_RANKS[scene]
+    return {"tasks": ranks, "mpi": MPI_LAUNCHER} if ranks > 1 else {"tasks": ranks}

@@ -6,7 +6,6 @@ from cavefrag.shear_cell.study import shear_stresses_pa
 
 SHEAR_DEM = dem_params(config)  # exactly what the DEM rules read; their results are keyed by its hash
 SHEAR_HASH = config_hash(SHEAR_DEM)
-DEM_RANKS = config["shear_cell"]["ranks"]  # MPI ranks = the rule's threads (--cores/--set-threads obeyed)
 SHEAR_DIR = f"results/shear_cell/dem_{SHEAR_HASH}"
 SHEAR_SIGMAS = [f"{round(s):d}" for s in shear_stresses_pa(config["shear_cell"])]
 SHEAR_STUDIES = {k: config["shear_cell"][k] for k in ("study_xi", "study_stress")}
@@ -23,7 +22,9 @@ rule shear_compact:
         f"logs/shear_cell/dem_{SHEAR_HASH}/compact_{{sigma}}Pa.log",
     benchmark:
         f"results/shear_cell/benchmarks/compact_{SHEAR_HASH}_{{sigma}}Pa.tsv"
-    threads: DEM_RANKS
+    threads: LIGGGHTS_RANKS["shear_cell"]
+    resources:
+        **mpi_resources("shear_cell"),
     conda:
         "../envs/cavefrag.yaml"
     script:
@@ -44,7 +45,9 @@ rule shear_run:
         f"logs/shear_cell/dem_{SHEAR_HASH}/shear_{{sigma}}Pa.log",
     benchmark:
         f"results/shear_cell/benchmarks/shear_{SHEAR_HASH}_{{sigma}}Pa.tsv"
-    threads: DEM_RANKS
+    threads: LIGGGHTS_RANKS["shear_cell"]
+    resources:
+        **mpi_resources("shear_cell"),
     conda:
         "../envs/cavefrag.yaml"
     script:

@@ -70,7 +70,9 @@ rule study_shear_compact:
         f"logs/speed_accuracy/shear_cell/dem_{{shear_hash}}/compact_{{sigma}}Pa.log",
     benchmark:
         f"{SA_DIR}/shear_cell/dem_{{shear_hash}}/sigma_{{sigma}}Pa/compact_benchmark.tsv"
-    threads: DEM_RANKS
+    threads: LIGGGHTS_RANKS["shear_cell"]
+    resources:
+        **mpi_resources("shear_cell"),
     conda:
         "../envs/cavefrag.yaml"
     script:
@@ -91,9 +93,12 @@ rule study_shear_run:
         f"logs/speed_accuracy/shear_cell/dem_{{shear_hash}}/shear_{{sigma}}Pa.log",
     benchmark:
         f"{SA_DIR}/shear_cell/dem_{{shear_hash}}/sigma_{{sigma}}Pa/shear_benchmark.tsv"
-    threads: DEM_RANKS
+    threads: LIGGGHTS_RANKS["shear_cell"]
     resources:
-        mem_mb=lambda wc: round(500 + expected_read_memory_mb(ShearCellSetup.from_config(SA_SHEAR_DEM[wc.shear_hash]))),
+        mem_mb=lambda wc: round(
+            500 + expected_read_memory_mb(ShearCellSetup.from_config(SA_SHEAR_DEM[wc.shear_hash]))
+        ),
+        **mpi_resources("shear_cell"),
     conda:
         "../envs/cavefrag.yaml"
     script:
@@ -141,7 +146,9 @@ rule study_cave_settle:
         f"logs/speed_accuracy/cave/settle_{{settle_hash}}/settle.log",
     benchmark:
         f"{SA_DIR}/cave/settle_{{settle_hash}}/settle_benchmark.tsv"
-    threads: CAVE_RANKS
+    threads: LIGGGHTS_RANKS["cave"]
+    resources:
+        **mpi_resources("cave"),
     conda:
         "../envs/cavefrag.yaml"
     script:
@@ -164,7 +171,9 @@ rule study_cave_draw:
         f"logs/speed_accuracy/cave/settle_{{settle_hash}}/draw_{{draw_hash}}.log",
     benchmark:
         f"{SA_DIR}/cave/settle_{{settle_hash}}/draw_{{draw_hash}}/draw_benchmark.tsv"
-    threads: CAVE_RANKS
+    threads: LIGGGHTS_RANKS["cave"]
+    resources:
+        **mpi_resources("cave"),
     conda:
         "../envs/cavefrag.yaml"
     script:

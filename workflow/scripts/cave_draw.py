@@ -4,6 +4,7 @@ from pathlib import Path
 
 from cavefrag.cave.runs import run_draw
 from cavefrag.cave.setup import CaveSetup
+from cavefrag.liggghts.runner import job_launch, mpi_launcher
 from cavefrag.logsetup import log_to
 from cavefrag.tables import write_json
 
@@ -17,20 +18,19 @@ log.info(
     setup.event_steps,
     setup.sample_every_events,
 )
-summary = run_draw(
-    setup,
-    Path(snakemake.input.restart).parent,
-    workdir,
-    Path(snakemake.log[0]).with_suffix(".liggghts.log"),
-    ranks=snakemake.threads,
+ranks, launcher = job_launch(
+    snakemake.threads, snakemake.resources.get("tasks"), snakemake.resources.get("mpi")
 )
-summary["config_hash"] = snakemake.params.config_hash
-if summary["slowest_month"] < setup.draw_months:
-    raise RuntimeError(
-        f"the draw stopped after {summary['events']} events with the slowest drawpoint at month "
-        f"{summary['slowest_month']:.3g} of {setup.draw_months:g}: a drawpoint hung up (empty extraction "
-        "zone); widen cave.sector.opening_m or use smaller elements"
+log.info("LIGGGHTS on %d MPI rank(s) (launcher %s)", ranks, launcher)
+with mpi_launcher(launcher):
+    summary = run_draw(
+        setup,
+        Path(snakemake.input.restart).parent,
+        workdir,
+        Path(snakemake.log[0]).with_suffix(".liggghts.log"),
+        ranks=ranks,
     )
+summary["config_hash"] = snakemake.params.config_hash  # a hang-up raised HangUpError in run_draw
 log.info(
     "drew %.4g kg in %d events (%.0f s, %.3g atom-steps/s)",
     summary["drawn_kg_liggghts"],

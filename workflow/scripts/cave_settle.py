@@ -4,6 +4,7 @@ from pathlib import Path
 
 from cavefrag.cave.runs import run_settle
 from cavefrag.cave.setup import CaveSetup
+from cavefrag.liggghts.runner import job_launch, mpi_launcher
 from cavefrag.logsetup import log_to
 from cavefrag.tables import write_json
 
@@ -27,9 +28,12 @@ if setup.geometry.opening_m > setup.mine_opening_m:
         setup.mine_opening_m,
         setup.geometry.opening_m,
     )
-state = run_settle(
-    setup, workdir, Path(snakemake.log[0]).with_suffix(".liggghts.log"), ranks=snakemake.threads
+ranks, launcher = job_launch(
+    snakemake.threads, snakemake.resources.get("tasks"), snakemake.resources.get("mpi")
 )
+log.info("LIGGGHTS on %d MPI rank(s) (launcher %s)", ranks, launcher)
+with mpi_launcher(launcher):
+    state = run_settle(setup, workdir, Path(snakemake.log[0]).with_suffix(".liggghts.log"), ranks=ranks)
 state["config_hash"] = snakemake.params.config_hash
 log.info(
     "settled: %d elements, base stress %.4g Pa, overburden %.4g Pa (walls carry %.1f %%), KE %.3g m g H",

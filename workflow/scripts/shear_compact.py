@@ -2,6 +2,7 @@
 
 from pathlib import Path
 
+from cavefrag.liggghts.runner import job_launch, mpi_launcher
 from cavefrag.logsetup import log_to
 from cavefrag.shear_cell.runs import run_compaction
 from cavefrag.shear_cell.setup import ShearCellSetup
@@ -14,8 +15,11 @@ workdir = Path(snakemake.output.restart).parent
 log.info(
     "compacting %d particles at sigma_N = %.0f Pa, dt = %.3g s", setup.particles, sigma_n_pa, setup.timestep_s
 )
-summary = run_compaction(
-    setup, sigma_n_pa, workdir, workdir / "compact.liggghts.log", ranks=snakemake.threads
+ranks, launcher = job_launch(
+    snakemake.threads, snakemake.resources.get("tasks"), snakemake.resources.get("mpi")
 )
+log.info("LIGGGHTS on %d MPI rank(s) (launcher %s)", ranks, launcher)
+with mpi_launcher(launcher):
+    summary = run_compaction(setup, sigma_n_pa, workdir, workdir / "compact.liggghts.log", ranks=ranks)
 log.info("compacted: %s", summary)
 write_json(snakemake.output.summary, summary)

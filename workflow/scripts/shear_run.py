@@ -5,9 +5,10 @@ import shutil
 from pathlib import Path
 
 from cavefrag.liggghts.history import write_history
+from cavefrag.liggghts.runner import job_launch, mpi_launcher
 from cavefrag.logsetup import log_to
 from cavefrag.shear_cell.history import history_datasets
-from cavefrag.shear_cell.runs import SERVO_TOLERANCE, read_shear_run, run_shear, servo_error
+from cavefrag.shear_cell.runs import SERVO_TOLERANCE, check_shear_run, read_shear_run, run_shear, servo_error
 from cavefrag.shear_cell.setup import ShearCellSetup
 from cavefrag.tables import write_json
 
@@ -16,9 +17,14 @@ setup = ShearCellSetup.from_config(snakemake.params.dem)
 sigma_n_pa = float(snakemake.wildcards.sigma)
 compact = json.loads(Path(snakemake.input.summary).read_text())
 workdir = Path(snakemake.input.restart).parent
-result = run_shear(
-    setup, sigma_n_pa, compact["gap_m"], workdir, workdir / "shear.liggghts.log", ranks=snakemake.threads
+ranks, launcher = job_launch(
+    snakemake.threads, snakemake.resources.get("tasks"), snakemake.resources.get("mpi")
 )
+log.info("LIGGGHTS on %d MPI rank(s) (launcher %s)", ranks, launcher)
+with mpi_launcher(launcher):
+    result = run_shear(
+        setup, sigma_n_pa, compact["gap_m"], workdir, workdir / "shear.liggghts.log", ranks=ranks
+    )
 log.info(
     "shear run: %d steps in %.1f s (%.3g atom-steps/s)",
     result.steps,
@@ -31,7 +37,7 @@ if error > SERVO_TOLERANCE:
     raise ValueError(
         f"servo held mean sigma_N {history.sigma_n_pa.mean():.1f} Pa, {error:.1%} off {sigma_n_pa:.1f} Pa"
     )
-balance = history.energy_balance()
+balance = check_shear_run(history, setup)  # energy balance and strain reached, or refused
 log.info("energy balance: %s", balance)
 attrs = {
     "sigma_n_target_pa": sigma_n_pa,
