@@ -20,6 +20,7 @@ shear_cell:           # few particles, short strain, quick compaction
   length_x_m: 0.008
   length_y_m: 0.006
   strain_target: 2.0
+  sample_every_steps: 50   # the tests fit ⟨M⟩ over Γ = 2: keep ~160 samples (the default 200 gives 40)
   settle_steps: 5000
   ramp_steps: 3000
   hold_steps: 6000

@@ -314,7 +314,7 @@ properties:
             items: {type: number, minimum: 0.05, maximum: 20}
             maxItems: 64
             description: "per-drawpoint multiples of mine.draw_rate_t_per_day, x fastest (null = all 1: uniform, interactive draw) (-)"
-          event_steps: {type: integer, minimum: 10, maximum: 1000000, default: 400, description: "DEM steps between extraction events: sets the (accelerated) draw speed (-)"}
+          event_steps: {type: integer, minimum: 10, maximum: 1000000, default: 800, description: "DEM steps between extraction events: sets the (accelerated) draw speed (-); 800 keeps the drawpoint P50 within 0.9 % of 1600 (400: 8 %, docs/speed_accuracy.md)"}
           extraction_height_m: {type: [number, "null"], exclusiveMinimum: 0, maximum: 30, default: null, description: "height of the extraction zone above each opening; elements whose centres are in it are drawn at an event (m); null = 1.5 element diameters"}
           sample_every_events: {type: integer, minimum: 1, maximum: 100000, default: 1, description: "element states are sampled every this many events (-); an element drawn between samples loses the strain of its last stretch, which is where it shears most"}
       dem:
@@ -392,8 +392,8 @@ properties:
       length_y_m: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.008, description: "periodic cell width (m)"}
       particles: {type: integer, minimum: 20, maximum: 200000, default: 1500, description: "number of sample particles inserted (-)"}
       plate_speed_m_s: {type: number, exclusiveMinimum: 0, maximum: 10, default: 0.25, description: "relative plate speed V (m/s)"}
-      strain_target: {type: number, exclusiveMinimum: 0, maximum: 1000, default: 25.0, description: "shear strain Γ_max of the shear stage (-)"}
-      sample_every_steps: {type: integer, minimum: 1, maximum: 100000, default: 50, description: "steps between contact samples for the slip work (-)"}
+      strain_target: {type: number, exclusiveMinimum: 0, maximum: 1000, default: 12.5, description: "shear strain Γ_max of the shear stage (-); 12.5 keeps ω̂ within 0.7 % of Γ_max = 50 (docs/speed_accuracy.md)"}
+      sample_every_steps: {type: integer, minimum: 1, maximum: 100000, default: 200, description: "steps between contact samples for the slip work (-); 200 keeps ω̂ within 0.11 % of sampling every 25 steps (docs/speed_accuracy.md)"}
       servo_drag_n_s_per_m: {type: number, exclusiveMinimum: 0, maximum: 1000, default: 0.1, description: "servo drag per top-plate sphere (N·s/m)"}
       settle_steps: {type: integer, minimum: 0, maximum: 10000000, default: 20000, description: "gravity settling steps (-)"}
       ramp_steps: {type: integer, minimum: 1, maximum: 10000000, default: 10000, description: "steps ramping the normal load to σ_N (-)"}
@@ -483,7 +483,7 @@ properties:
     default: {}
     description: numerical knobs of the DEM scenes
     properties:
-      rayleigh_fraction: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.2, description: "largest allowed timestep as a fraction of the critical time (Rayleigh, and linear contact time) (-)"}
+      rayleigh_fraction: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.1, description: "largest allowed timestep as a fraction of the critical time (Rayleigh, and linear contact time) (-); the shear cell integrates unstably at 0.15 (ω̂ 4× off, docs/speed_accuracy.md)"}
       timestep_fraction: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.1, description: "automatic timestep as a fraction of the critical time (-)"}
       slip_tolerance: {type: number, minimum: 0, maximum: 0.5, default: 1.0e-3, description: "a contact slides when K_t|history| ≥ (1 − tol) μ|F_n| (-)"}
       compaction_tolerance: {type: number, exclusiveMinimum: 0, maximum: 0.5, default: 0.01, description: "the compacted sample is steady when, over the last quarter of a hold, the mean σ_N is within this fraction of the target and the gap drifts by less than this fraction between the window's halves (-)"}
@@ -516,9 +516,9 @@ properties:
           sigma_n_pa: {type: number, exclusiveMinimum: 0, maximum: 1.0e+8, default: 24800.0, description: "normal stress of every run (Pa)"}
           xi: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.1, description: "ξ of the ω̂ fit (-)"}
           particles: {$ref: "#/$defs/study_integers", default: [500, 1000, 3000]}
-          timestep_fraction: {$ref: "#/$defs/study_fractions", default: [0.2, 0.15, 0.05]}
-          sample_every_steps: {$ref: "#/$defs/study_integers", default: [200, 100, 25]}
-          strain_target: {$ref: "#/$defs/study_numbers", default: [6.25, 12.5, 50.0]}
+          timestep_fraction: {$ref: "#/$defs/study_fractions", default: [0.05]}
+          sample_every_steps: {$ref: "#/$defs/study_integers", default: [25, 100, 400]}
+          strain_target: {$ref: "#/$defs/study_numbers", default: [6.25, 25.0, 50.0]}
           kn_n_per_m: {$ref: "#/$defs/study_numbers", default: [375.0, 750.0, 3000.0, 6000.0]}
       cave:
         type: object
@@ -531,8 +531,8 @@ properties:
             default: {drawpoints_x: 1, drawpoints_y: 1, column_height_m: 100.0}
             description: "keys of cave.sector replaced for every cave setting (validated as cave.sector)"
           report_months: {type: array, minItems: 1, maxItems: 4, items: {type: number, exclusiveMinimum: 0, maximum: 120}, default: [6.0, 12.0], description: "window ends compared (month)"}
-          element_radius_m: {$ref: "#/$defs/study_numbers", default: [1.25, 1.0]}
-          event_steps: {$ref: "#/$defs/study_integers", default: [100, 200, 800, 1600]}
+          element_radius_m: {$ref: "#/$defs/study_numbers", default: [1.0]}
+          event_steps: {$ref: "#/$defs/study_integers", default: [100, 400, 1600]}
           sample_every_events: {$ref: "#/$defs/study_integers", default: [2, 4, 8]}
           strain_interval_months: {$ref: "#/$defs/study_numbers", default: [0.25, 0.5, 2.0]}
           column_height_m: {$ref: "#/$defs/study_numbers", default: [50.0, 200.0]}
