@@ -103,7 +103,7 @@ def test_timestep_above_the_rayleigh_limit_is_refused_with_the_largest_allowed(s
     shear = copy.deepcopy(cfg["shear_cell"]) | {"timestep_s": 1e-4}
     with pytest.raises(
         ValueError,
-        match=r"timestep 0.0001 s exceeds 0.2 x the Rayleigh time .* largest allowed timestep is 9.9\d*e-06",
+        match=r"timestep 0.0001 s exceeds 0.1 x the Rayleigh time .* largest allowed timestep is 4.9\d*e-06",
     ):
         ShearCellSetup.from_config({"shear_cell": shear, "numerics": cfg["numerics"]})
 
