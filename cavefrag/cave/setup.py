@@ -34,10 +34,12 @@ from cavefrag.shear_cell.setup import distinct_primes
 
 TEMPLATE = "cave_sector.in"
 BOUNDARIES = ("periodic", "walls")
-HANG_UP_IDLE_S = 60.0
-"""DEM time (s) with no element drawn at any drawpoint after which the draw is a hang-up: a zone
-refills in 1–3 s of free fall; before this bound a hung-up 12-month draw ran to ``max_events``
-(46 844 events, 24 min) before it failed (speed_accuracy study, event_steps = 200)."""
+HANG_UP_IDLE_S = 600.0
+"""DEM time (s) with no element drawn at any drawpoint after which the draw is a hang-up. Flow through
+a drawpoint is intermittent: arches form and break, and the CI sector (one drawpoint, R = 1.5 m) drew
+in only 37 of 123 events, its longest pause 86 events (89 s) before it flowed again. 600 s is ~7×
+that. Before this bound a hung-up 12-month draw ran to ``max_events`` (46 844 events, 12 000 s, 24 min
+of wall time) before it failed (speed_accuracy study, event_steps = 200)."""
 
 MIN_OPENING_DIAMETERS = 3.0
 """The DEM opening is at least this many largest-element diameters: material elements arch over a
@@ -130,6 +132,7 @@ class CaveSetup:
     seed: int
     timestep_s: float
     rayleigh_fraction: float
+    hang_up_idle_s: float = 0.0  # 0: HANG_UP_IDLE_S
 
     @classmethod
     def from_config(
@@ -277,7 +280,7 @@ class CaveSetup:
     def hang_up_idle_events(self) -> int:
         """Consecutive events without any element drawn after which the deck stops the draw as hung
         up (:data:`HANG_UP_IDLE_S` of DEM time)."""
-        return math.ceil(HANG_UP_IDLE_S / (self.event_steps * self.timestep_s))
+        return math.ceil((self.hang_up_idle_s or HANG_UP_IDLE_S) / (self.event_steps * self.timestep_s))
 
 
 @dataclass(frozen=True)

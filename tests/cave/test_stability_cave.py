@@ -61,8 +61,9 @@ def test_a_drawpoint_whose_flow_stops_fails_the_draw_with_its_month(
     assert complete["slowest_month"] >= setup.draw_months > 0.0
     assert complete["events"] < setup.max_events()
     # an extraction zone below the element centres stays empty: nothing is ever drawn
-    # a month of draw: the event bound is far away, so the deck's idle-events stop must end it
-    hung = dataclasses.replace(setup, extraction_height_m=0.01, draw_months=1.0)
+    # a month of draw: the event bound is far away, so the deck's idle-events stop must end it (after
+    # 60 s of DEM time here; the default HANG_UP_IDLE_S is 600 s)
+    hung = dataclasses.replace(setup, extraction_height_m=0.01, draw_months=1.0, hang_up_idle_s=60.0)
     n = hung.hang_up_idle_events()
     assert n < hung.max_events() / 4
     message = rf"after {n} events \(it stops when no element is drawn for {n} events in a row.* hung up"
