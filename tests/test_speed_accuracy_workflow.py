@@ -9,6 +9,7 @@ import pytest
 
 from cavefrag.config import load_config
 from cavefrag.studies.settings import study_settings
+from cavefrag.studies.speed_accuracy import COST_TIE
 from tests.test_workflow import CI, planned_jobs, repo_copy, snakemake, write_overlay
 
 pytestmark = pytest.mark.workflow
@@ -79,7 +80,11 @@ def test_coarser_settings_have_errors_and_the_defaults_table_says_which_is_cheap
         table = tables[row.study]
         rows = table[table.knob == row.knob]
         ok = rows[rows.budget_ratio <= 1.0]
-        assert row.cheapest_wall_time_s == pytest.approx(ok.wall_time_s.min())
+        default = ok[ok.is_default]
+        if len(default) and default.wall_time_s.iloc[0] <= (1.0 + COST_TIE) * ok.wall_time_s.min():
+            assert row.cheapest_within_budget == row.default  # not worth a change
+        else:
+            assert row.cheapest_wall_time_s == pytest.approx(ok.wall_time_s.min())
 
 
 def test_comminution_on_the_ci_histories(study) -> None:

@@ -21,6 +21,7 @@ import numpy as np
 
 from cavefrag.cave.geometry import SectorGeometry
 from cavefrag.comminution.energy import bulk_density
+from cavefrag.config import config_hash
 from cavefrag.constants import STANDARD_GRAVITY_M_S2
 from cavefrag.liggghts.decks import Choice, DeckPath, Records, SlotValue
 from cavefrag.liggghts.timestep import (
@@ -103,6 +104,32 @@ def settle_params(cfg: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
 def draw_params(cfg: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
     """The draw's own values of a validated config (besides :func:`settle_params`)."""
     return _select(cfg, DRAW_CONFIG_KEYS)
+
+
+@dataclass(frozen=True)
+class CaveDemKeys:
+    """What the settle, the draw and the histories of one config read, and the hashes that key their
+    results (each run re-runs only when what it reads changes)."""
+
+    settle: dict[str, Any]
+    draw: dict[str, Any]
+    zones: dict[str, Any]
+
+    @classmethod
+    def from_config(cls, cfg: Mapping[str, Any]) -> CaveDemKeys:
+        return cls(settle_params(cfg), draw_params(cfg), dict(cfg["cave"]["zones"]))
+
+    @property
+    def settle_hash(self) -> str:
+        return config_hash(self.settle)
+
+    @property
+    def draw_hash(self) -> str:
+        return config_hash({"settle": self.settle, "draw": self.draw})
+
+    @property
+    def histories_hash(self) -> str:
+        return config_hash({"draw": self.draw_hash, "zones": self.zones})
 
 
 @dataclass(frozen=True)

@@ -1,9 +1,12 @@
 # Config validation and the names and paths every rule shares.
-from cavefrag.cave.setup import CaveSetup, draw_params, settle_params
+from cavefrag.cave.setup import CaveDemKeys, CaveSetup
 from cavefrag.config import config_hash, validate_workflow_config
 from cavefrag.config_checks import PRIMARY_STAGE, SAG_FEED_STAGE
 from cavefrag.hybrid.products import CAVE_STAGES
 from cavefrag.hybrid.windows import reporting_windows
+from cavefrag.shear_cell.runs import expected_read_memory_mb
+from cavefrag.shear_cell.setup import ShearCellSetup, dem_params
+from cavefrag.studies.settings import study_settings
 
 # The given --configfile(s) re-read strictly (UTF-8, no duplicate keys), validated with the same
 # one-line messages as cavefrag.config.load_config (overlay `base:` chains and --config overrides
@@ -72,12 +75,11 @@ CAVE_OUTPUTS = [
 
 
 # The cave sector DEM: settle, draw and histories keyed by hashes of exactly what each reads.
-CAVE_SETTLE = settle_params(config)  # exactly what the settle reads
-CAVE_DRAW = draw_params(config)  # what the draw reads besides
-CAVE_ZONES = dict(config["cave"]["zones"])
-SETTLE_HASH = config_hash(CAVE_SETTLE)
-DRAW_HASH = config_hash({"settle": CAVE_SETTLE, "draw": CAVE_DRAW})
-HISTORIES_HASH = config_hash({"draw": DRAW_HASH, "zones": CAVE_ZONES})
+CAVE_KEYS = CaveDemKeys.from_config(config)
+CAVE_SETTLE = CAVE_KEYS.settle  # exactly what the settle reads
+CAVE_DRAW = CAVE_KEYS.draw  # what the draw reads besides
+CAVE_ZONES = CAVE_KEYS.zones
+SETTLE_HASH, DRAW_HASH, HISTORIES_HASH = CAVE_KEYS.settle_hash, CAVE_KEYS.draw_hash, CAVE_KEYS.histories_hash
 SETTLE_DIR = f"results/cave/settle_{SETTLE_HASH}"
 DRAW_DIR = f"{SETTLE_DIR}/draw_{DRAW_HASH}"
 HISTORIES_DIR = f"{DRAW_DIR}/histories_{HISTORIES_HASH}"
@@ -124,3 +126,42 @@ def mpi_resources(scene):
     ranks and mpi = the launcher (only when ranks > 1)."""
     ranks = LIGGGHTS_RANKS[scene]
     return {"tasks": ranks, "mpi": MPI_LAUNCHER} if ranks > 1 else {"tasks": ranks}
+
+
+# ==== Speed against accuracy (workflow/rules/studies.smk) ========================================
+# Every setting of each study (cavefrag.studies.settings) and the hashes that key its DEM runs.
+SA_DIR = "results/speed_accuracy"
+SA_RESULTS = f"{RESULTS}/speed_accuracy"
+SA = config["speed_accuracy"]
+SA_SHEAR = study_settings(config, "shear_cell")
+SA_SHEAR_DEM = {config_hash(dem_params(s.config)): dem_params(s.config) for s in SA_SHEAR}
+SA_SHEAR_HASHES = [config_hash(dem_params(s.config)) for s in SA_SHEAR]
+SA_SIGMA = f"{round(SA['shear_cell']['sigma_n_pa']):d}"
+SA_CAVE = study_settings(config, "cave")
+SA_CAVE_KEYS = [CaveDemKeys.from_config(s.config) for s in SA_CAVE]
+SA_CAVE_PARAMS = {  # hash -> what that rule reads
+    **{k.settle_hash: {"settle": k.settle} for k in SA_CAVE_KEYS},
+    **{k.draw_hash: {"settle": k.settle, "draw": k.draw} for k in SA_CAVE_KEYS},
+    **{k.histories_hash: {"settle": k.settle, "draw": k.draw, "zones": k.zones} for k in SA_CAVE_KEYS},
+}
+
+
+def sa_shear_file(shear_hash, name):
+    return f"{SA_DIR}/shear_cell/dem_{shear_hash}/sigma_{SA_SIGMA}Pa/{name}"
+
+
+def sa_cave_inputs(name):
+    """One file per cave setting: a benchmark of its settle or draw, or ``name`` in its histories folder."""
+    if name == "settle_benchmark.tsv":
+        return [f"{SA_DIR}/cave/settle_{k.settle_hash}/{name}" for k in SA_CAVE_KEYS]
+    if name == "draw_benchmark.tsv":
+        return [f"{SA_DIR}/cave/settle_{k.settle_hash}/draw_{k.draw_hash}/{name}" for k in SA_CAVE_KEYS]
+    return [
+        f"{SA_DIR}/cave/settle_{k.settle_hash}/draw_{k.draw_hash}/histories_{k.histories_hash}/{name}"
+        for k in SA_CAVE_KEYS
+    ]
+
+
+def sa_shear_memory_mb(wildcards):
+    """Memory of a study shear run: reading its dumps holds every frame (READ_BYTES_PER_PARTICLE_SAMPLE)."""
+    return round(500 + expected_read_memory_mb(ShearCellSetup.from_config(SA_SHEAR_DEM[wildcards.shear_hash])))

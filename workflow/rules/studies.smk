@@ -2,55 +2,9 @@
 # around this mine's values, each setting a cached job. DEM runs are keyed by the hashes of exactly
 # what they read, as in the main workflow, under results/speed_accuracy/ (shared by mines); the
 # tables and charts are per mine.
-from cavefrag.shear_cell.runs import expected_read_memory_mb
-from cavefrag.shear_cell.setup import ShearCellSetup
-from cavefrag.studies.settings import KNOBS, study_settings
+from cavefrag.studies.settings import KNOBS
 
-SA_DIR = "results/speed_accuracy"
-SA_RESULTS = f"{RESULTS}/speed_accuracy"
-SA = config["speed_accuracy"]
-
-SA_SHEAR = study_settings(config, "shear_cell")
-SA_SHEAR_DEM = {config_hash(dem_params(s.config)): dem_params(s.config) for s in SA_SHEAR}
-SA_SHEAR_HASHES = [config_hash(dem_params(s.config)) for s in SA_SHEAR]
-SA_SIGMA = f"{round(SA['shear_cell']['sigma_n_pa']):d}"
-
-
-def sa_shear_file(shear_hash, name):
-    return f"{SA_DIR}/shear_cell/dem_{shear_hash}/sigma_{SA_SIGMA}Pa/{name}"
-
-
-SA_CAVE = study_settings(config, "cave")
-SA_CAVE_KEYS = []  # (settle hash, draw hash, histories hash) per setting
-SA_CAVE_PARAMS = {}  # hash -> what that rule reads
-for _s in SA_CAVE:
-    _settle, _draw, _zones = settle_params(_s.config), draw_params(_s.config), dict(_s.config["cave"]["zones"])
-    _keys = (
-        config_hash(_settle),
-        config_hash({"settle": _settle, "draw": _draw}),
-        config_hash({"draw": config_hash({"settle": _settle, "draw": _draw}), "zones": _zones}),
-    )
-    SA_CAVE_KEYS.append(_keys)
-    SA_CAVE_PARAMS[_keys[0]] = {"settle": _settle}
-    SA_CAVE_PARAMS[_keys[1]] = {"settle": _settle, "draw": _draw}
-    SA_CAVE_PARAMS[_keys[2]] = {"settle": _settle, "draw": _draw, "zones": _zones}
-SA_CAVE_SETTLE = "{SA_DIR}/cave/settle_{settle_hash}"
-SA_CAVE_DRAW = SA_CAVE_SETTLE + "/draw_{draw_hash}"
-SA_CAVE_HISTORIES = SA_CAVE_DRAW + "/histories_{histories_hash}"
-
-
-def sa_cave_file(keys, pattern, name):
-    return (pattern + "/" + name).format(
-        SA_DIR=SA_DIR, settle_hash=keys[0], draw_hash=keys[1], histories_hash=keys[2]
-    )
-
-
-def sa_cave_inputs(name):
-    """One file per cave setting: ``name`` in its histories folder, or a benchmark of its chain."""
-    pattern = {"settle_benchmark.tsv": SA_CAVE_SETTLE, "draw_benchmark.tsv": SA_CAVE_DRAW}.get(
-        name, SA_CAVE_HISTORIES
-    )
-    return [sa_cave_file(k, pattern, name) for k in SA_CAVE_KEYS]
+# Settings, hashes and input functions: workflow/rules/common.smk ("Speed against accuracy").
 
 
 wildcard_constraints:
@@ -95,9 +49,7 @@ rule study_shear_run:
         f"{SA_DIR}/shear_cell/dem_{{shear_hash}}/sigma_{{sigma}}Pa/shear_benchmark.tsv"
     threads: LIGGGHTS_RANKS["shear_cell"]
     resources:
-        mem_mb=lambda wc: round(
-            500 + expected_read_memory_mb(ShearCellSetup.from_config(SA_SHEAR_DEM[wc.shear_hash]))
-        ),
+        mem_mb=sa_shear_memory_mb,
         **mpi_resources("shear_cell"),
     conda:
         "../envs/cavefrag.yaml"
