@@ -48,13 +48,7 @@ def main() -> None:
     devices = build_flowsheet(cfg["circuit"]["devices"], material.ore)
     rng = np.random.default_rng(42)
     n = args.elements
-    loading = ElementLoading(
-        fall_height_m=rng.uniform(0.0, 40.0, n),
-        normal_stress_pa=rng.lognormal(np.log(1.0e6), 0.5, n),
-        shear_strain=rng.uniform(0.0, 8.0, n),
-        octahedral_stress_pa=rng.lognormal(np.log(4.0e6), 0.7, n),
-        void_ratio=rng.uniform(0.4, 0.8, n),
-    )
+    loading = ElementLoading.random_spread(n, rng)
     masses = rng.uniform(0.5, 1.5, n)
 
     rows = []

@@ -36,13 +36,7 @@ def synthetic_draw(
 ) -> tuple[ElementLoading, NDArray[np.float64], NDArray[np.int64], int]:
     """A broad random loading of ``n`` elements (as bench_comminution.py), masses (kg) and windows."""
     rng = np.random.default_rng(seed)
-    loading = ElementLoading(
-        fall_height_m=rng.uniform(0.0, 40.0, n),
-        normal_stress_pa=rng.lognormal(np.log(1.0e6), 0.5, n),
-        shear_strain=rng.uniform(0.0, 8.0, n),
-        octahedral_stress_pa=rng.lognormal(np.log(4.0e6), 0.7, n),
-        void_ratio=rng.uniform(0.4, 0.8, n),
-    )
+    loading = ElementLoading.random_spread(n, rng)
     windows = reporting_windows(report_months)
     months = rng.uniform(0.0, windows[-1].end_month, n)
     return loading, rng.uniform(0.5, 1.5, n), window_index(months, windows), len(windows)

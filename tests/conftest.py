@@ -7,6 +7,8 @@ import pytest
 
 from cavefrag.comminution import psd
 from cavefrag.comminution.breakage import OreBreakage, TFamily
+from cavefrag.comminution.compression import HardinParameters
+from cavefrag.hybrid.products import CaveMaterial
 
 
 def example_t_family() -> TFamily:
@@ -40,3 +42,12 @@ def grid() -> psd.SizeGrid:
 @pytest.fixture
 def primary(grid: psd.SizeGrid) -> np.ndarray:
     return psd.rosin_rammler(grid, 0.6, 1.1)
+
+
+@pytest.fixture
+def cave_material(ore: OreBreakage) -> CaveMaterial:
+    """A cave material of the default mine's values (ξ = 0.05), for the element-product tests."""
+    hardin = HardinParameters(strength_pa=3.0e7, n_b=1.0, void_ratio_ref=0.6, void_ratio_exponent=1.0)
+    return CaveMaterial(
+        ore, hardin, shear_efficiency_xi=0.05, bulk_density_kg_m3=1755.0, fractal_dimension=2.8
+    )

@@ -50,6 +50,18 @@ class ElementLoading:
         """The same loading for ``n_elements`` elements (the nominal quick-look path)."""
         return cls(**{k: np.full(n_elements, float(v)) for k, v in values.items()})
 
+    @classmethod
+    def random_spread(cls, n_elements: int, rng: np.random.Generator) -> ElementLoading:
+        """A broad random loading for benchmarks and tests: fall heights U(0, 40) m, σ lognormal about
+        1 MPa, Γ U(0, 8), σ_oct lognormal about 4 MPa, e U(0.4, 0.8)."""
+        return cls(
+            fall_height_m=rng.uniform(0.0, 40.0, n_elements),
+            normal_stress_pa=rng.lognormal(np.log(1.0e6), 0.5, n_elements),
+            shear_strain=rng.uniform(0.0, 8.0, n_elements),
+            octahedral_stress_pa=rng.lognormal(np.log(4.0e6), 0.7, n_elements),
+            void_ratio=rng.uniform(0.4, 0.8, n_elements),
+        )
+
 
 @dataclass(frozen=True)
 class CaveMaterial:

@@ -8,7 +8,6 @@ import numpy as np
 import pytest
 
 from cavefrag.comminution import psd
-from cavefrag.comminution.compression import HardinParameters
 from cavefrag.hybrid.products import CaveMaterial, ElementLoading, cave_products, loading_bins
 from cavefrag.hybrid.windows import window_products
 
@@ -17,23 +16,14 @@ N_GROUPS = 3
 
 
 @pytest.fixture
-def material(ore) -> CaveMaterial:
-    hardin = HardinParameters(strength_pa=3.0e7, n_b=1.0, void_ratio_ref=0.6, void_ratio_exponent=1.0)
-    return CaveMaterial(
-        ore, hardin, shear_efficiency_xi=0.05, bulk_density_kg_m3=1755.0, fractal_dimension=2.8
-    )
+def material(cave_material: CaveMaterial) -> CaveMaterial:
+    return cave_material
 
 
 def spread_loading(n: int, seed: int = 5) -> tuple[ElementLoading, np.ndarray, np.ndarray]:
     """A broad continuous loading (as benchmarks/bench_comminution.py), masses and groups."""
     rng = np.random.default_rng(seed)
-    loading = ElementLoading(
-        fall_height_m=rng.uniform(0.0, 40.0, n),
-        normal_stress_pa=rng.lognormal(np.log(1.0e6), 0.5, n),
-        shear_strain=rng.uniform(0.0, 8.0, n),
-        octahedral_stress_pa=rng.lognormal(np.log(4.0e6), 0.7, n),
-        void_ratio=rng.uniform(0.4, 0.8, n),
-    )
+    loading = ElementLoading.random_spread(n, rng)
     return loading, rng.uniform(0.5, 1.5, n), rng.integers(0, N_GROUPS, n)
 
 

@@ -8,7 +8,6 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from cavefrag.comminution.compression import HardinParameters
 from cavefrag.comminution.psd import SQRT2
 from cavefrag.hybrid.products import CaveMaterial, ElementLoading
 from cavefrag.studies.comminution_study import COLUMNS, ERRORS, comminution_study
@@ -19,24 +18,15 @@ N_WINDOWS = 2
 
 
 @pytest.fixture
-def material(ore) -> CaveMaterial:
-    hardin = HardinParameters(strength_pa=3.0e7, n_b=1.0, void_ratio_ref=0.6, void_ratio_exponent=1.0)
-    return CaveMaterial(
-        ore, hardin, shear_efficiency_xi=0.05, bulk_density_kg_m3=1755.0, fractal_dimension=2.8
-    )
+def material(cave_material: CaveMaterial) -> CaveMaterial:
+    return cave_material
 
 
 @pytest.fixture
 def draw() -> tuple[ElementLoading, np.ndarray, np.ndarray]:
     rng = np.random.default_rng(8)
     n = 1500
-    loading = ElementLoading(
-        fall_height_m=rng.uniform(0.0, 40.0, n),
-        normal_stress_pa=rng.lognormal(np.log(1.0e6), 0.5, n),
-        shear_strain=rng.uniform(0.0, 8.0, n),
-        octahedral_stress_pa=rng.lognormal(np.log(4.0e6), 0.7, n),
-        void_ratio=rng.uniform(0.4, 0.8, n),
-    )
+    loading = ElementLoading.random_spread(n, rng)
     return loading, rng.uniform(0.5, 1.5, n), rng.integers(0, N_WINDOWS, n)
 
 
