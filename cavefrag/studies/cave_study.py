@@ -11,9 +11,7 @@ from numpy.typing import NDArray
 
 from cavefrag.comminution import psd
 from cavefrag.studies.settings import Setting
-from cavefrag.studies.speed_accuracy import psd_errors
-
-PSD_ERRORS = ("p50_error", "p80_error", "passing_error_pp", "fines_error_pp")
+from cavefrag.studies.speed_accuracy import PSD_ERRORS, worst_window_errors
 
 
 def cave_table(
@@ -24,7 +22,7 @@ def cave_table(
     wall_time_s: Sequence[float],
 ) -> pd.DataFrame:
     """One row per setting: P50, P80 (m) and % < 1 mm per window, wall time, and each error of
-    :func:`cavefrag.studies.speed_accuracy.psd_errors` as its largest value over the windows.
+    :func:`cavefrag.studies.speed_accuracy.worst_window_errors` (the largest over the windows).
 
     ``drawpoint_psds[i]`` is setting i's sector drawpoint PSD per window, (windows, classes).
     """
@@ -47,9 +45,6 @@ def cave_table(
     for _, group in table.groupby("knob", sort=False):
         ref = drawpoint_psds[int(group[group["is_reference"]].index[0])]
         for i in group.index:
-            per_window = [
-                psd_errors(grid, own, grid, r) for own, r in zip(drawpoint_psds[i], ref, strict=True)
-            ]
-            for column in PSD_ERRORS:
-                table.loc[i, column] = max(e[column] for e in per_window)
+            for column, error in worst_window_errors(grid, drawpoint_psds[i], grid, ref).items():
+                table.loc[i, column] = error
     return table

@@ -15,13 +15,13 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
 from cavefrag.comminution import psd
 from cavefrag.config_checks import check_size_class_count
 from cavefrag.hybrid.products import CaveMaterial, ElementLoading
 from cavefrag.hybrid.windows import window_products
-from cavefrag.studies.speed_accuracy import psd_errors
+from cavefrag.studies.speed_accuracy import PSD_ERRORS, worst_window_errors
 
 STUDY = "comminution"
 KNOBS = ("size_ratio", "energy_bins")
@@ -39,12 +39,9 @@ COLUMNS = (
     "is_default",
     "is_reference",
     "wall_time_s",
-    "p50_error",
-    "p80_error",
-    "passing_error_pp",
-    "fines_error_pp",
+    *PSD_ERRORS,
 )
-ERRORS = COLUMNS[-4:]
+ERRORS = PSD_ERRORS
 
 
 def comminution_study(
@@ -111,7 +108,7 @@ def comminution_study(
             if row["is_reference"]:  # itself: psd_errors' log interpolation at its own sieves rounds (~1e-13)
                 row.update(dict.fromkeys(ERRORS, 0.0))
             else:
-                row.update(drawpoint_errors(grid, drawpoint, reference_grid, reference))
+                row.update(worst_window_errors(grid, drawpoint, reference_grid, reference))
     return pd.DataFrame(rows, columns=list(COLUMNS))
 
 
@@ -152,16 +149,3 @@ def _grid(size_classes: Mapping[str, Any], ratio: float) -> psd.SizeGrid:
     spec = {**size_classes, "ratio": ratio}
     check_size_class_count(spec)
     return psd.grid_from_config(spec)
-
-
-def drawpoint_errors(
-    grid: psd.SizeGrid,
-    drawpoint: NDArray[np.float64],
-    reference_grid: psd.SizeGrid,
-    reference: NDArray[np.float64],
-) -> dict[str, float]:
-    """Each error of :func:`psd_errors` as its largest over the rows (windows) of two (windows, n) PSDs."""
-    errors = [
-        psd_errors(grid, own, reference_grid, ref) for own, ref in zip(drawpoint, reference, strict=True)
-    ]
-    return {name: max(e[name] for e in errors) for name in ERRORS}

@@ -71,6 +71,19 @@ def psd_errors(
     }
 
 
+PSD_ERRORS = ("p50_error", "p80_error", "passing_error_pp", "fines_error_pp")
+"""The error columns of :func:`psd_errors`, in table order."""
+
+
+def worst_window_errors(
+    grid: psd.SizeGrid, psds: ArrayLike, reference_grid: psd.SizeGrid, reference: ArrayLike
+) -> dict[str, float]:
+    """Each error of :func:`psd_errors` as its largest over the rows (reporting windows) of two
+    (windows, classes) PSD arrays."""
+    errors = [psd_errors(grid, own, reference_grid, ref) for own, ref in zip(psds, reference, strict=True)]
+    return {name: max(e[name] for e in errors) for name in PSD_ERRORS}
+
+
 def budget_ratio(table: pd.DataFrame, study: str, budget: Mapping[str, float]) -> pd.Series:
     """Largest error/budget of each row over the study's budgeted errors (NaN errors count as 0)."""
     ratios = [table[column].fillna(0.0) / float(budget[key]) for column, key in BUDGETED[study].items()]
