@@ -18,6 +18,7 @@ include: "workflow/rules/cave.smk"
 include: "workflow/rules/shear_cell.smk"
 include: "workflow/rules/reports.smk"
 include: "workflow/rules/studies.smk"
+include: "workflow/rules/uncertainty.smk"
 
 
 rule all:

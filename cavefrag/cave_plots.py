@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 import textwrap
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -38,9 +39,11 @@ PASSING_TOLERANCE = 1e-6
 """How far a passing fraction may stray outside [0, 1] (rounding of a cumulative sum)."""
 
 __all__ = [
+    "Bands",
     "cave_to_mill_dem_chart",
     "drawpoint_vs_time_chart",
     "sector_section_chart",
+    "sensitivity_chart",
     "xi_backanalysis_chart",
 ]
 
@@ -145,6 +148,102 @@ def _save(fig: Figure, path: str | Path) -> Path:
     return path
 
 
+# -- uncertainty bands ---------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Bands:
+    """Shaded bands under PSD curves: one ``(low, high)`` passing pair (fractions 0–1, at the chart's
+    sizes) or None per curve, and the legend text of the shading (e.g. "P5–P95 of 2048 samples")."""
+
+    pairs: Sequence[tuple[ArrayLike, ArrayLike] | None]
+    label: str
+
+
+def _bands(bands: Bands | None, count: int, length: int) -> list[tuple[NDArray, NDArray] | None]:
+    if bands is None:
+        return [None] * count
+    pairs = list(bands.pairs)
+    if len(pairs) != count:
+        raise ValueError(f"bands has {len(pairs)} pairs for {count} curves")
+    _label("bands label", bands.label)
+    out: list[tuple[NDArray, NDArray] | None] = []
+    for k, pair in enumerate(pairs):
+        if pair is None:
+            out.append(None)
+            continue
+        low, high = (
+            _passing(f"bands[{k}] {end}", v, length) for end, v in zip(("low", "high"), pair, strict=True)
+        )
+        if np.any(low > high + PASSING_TOLERANCE):
+            raise ValueError(f"bands[{k}]: the low passing exceeds the high one")
+        out.append((low, high))
+    return out
+
+
+def _shade(
+    ax: Any, size_mm: NDArray, pairs: Sequence[Any], colours: Sequence[Any], bands: Bands | None
+) -> None:
+    """The bands, under the curves (which are drawn after, on top); one legend entry for them all."""
+    labelled = False
+    for pair, colour in zip(pairs, colours, strict=True):
+        if pair is None:
+            continue
+        label = None if labelled else bands.label
+        ax.fill_between(
+            size_mm, 100.0 * pair[0], 100.0 * pair[1], color=colour, alpha=0.22, lw=0, label=label
+        )
+        labelled = True
+
+
+def sensitivity_chart(table: Any, path: str | Path, *, title: str = "") -> Path:
+    """Sobol first-order (S1) and total (ST) indices with their confidence intervals, one panel per
+    forecast (``table``: the rows of :func:`cavefrag.studies.uncertainty.sensitivity_table`)."""
+    groups = list(table.groupby(["stage", "statistic"], sort=False))
+    if not groups:
+        raise ValueError("the sensitivity table is empty")
+    names = {
+        "p80_m": "P80",
+        "p50_m": "P50",
+        "percent_below_1mm": "% < 1 mm",
+        "percent_oversize": "% oversize",
+    }
+    height = 1.0 + 0.32 * max(len(g) for _, g in groups)
+    fig, axes = plt.subplots(
+        1, len(groups), figsize=(4.2 * len(groups), height), sharey=True, constrained_layout=True
+    )
+    axes = np.atleast_1d(axes)
+    order = groups[0][1].sort_values("ST")["label"].tolist()
+    for ax, ((stage, statistic), rows) in zip(axes, groups, strict=True):
+        rows = rows.set_index("label").loc[order]
+        y = np.arange(len(order))
+        ax.barh(
+            y + 0.2, rows["ST"], height=0.38, xerr=rows["ST_conf"], color="C0", label="total ST", capsize=2
+        )
+        ax.barh(
+            y - 0.2,
+            rows["S1"],
+            height=0.38,
+            xerr=rows["S1_conf"],
+            color="C1",
+            label="first-order S1",
+            capsize=2,
+        )
+        ax.set_yticks(y, order)
+        ax.set_xlim(left=min(0.0, float(np.nanmin(rows["S1"] - rows["S1_conf"]))))
+        window = rows["window"].iloc[0]
+        ax.set_title(
+            f"{stage.replace('_', ' ')} {names.get(statistic, statistic)}, {window}", fontsize="medium"
+        )
+        ax.set_xlabel("Sobol index (share of the variance, -)")
+        ax.axvline(0.0, color="black", lw=0.8)
+        ax.grid(True, axis="x", alpha=0.3)
+    axes[0].legend(loc="lower right", fontsize="small")
+    if title:
+        fig.suptitle(title)
+    return _save(fig, path)
+
+
 # -- Fig. 6: drawpoint PSDs over time ----------------------------------------------------------------
 
 
@@ -156,6 +255,7 @@ def drawpoint_vs_time_chart(
     *,
     measured: Sequence[tuple[str, ArrayLike, ArrayLike]] = (),
     contrast: Sequence[tuple[str, ArrayLike]] = (),
+    bands: Bands | None = None,
     title: str = "",
 ) -> Path:
     """Paper Fig. 6: drawpoint PSDs per draw window against the primary PSD and measured sieving.
@@ -167,10 +267,12 @@ def drawpoint_vs_time_chart(
     the colour of the window at the same position when there are as many as windows (grey
     otherwise). ``measured`` = ``(label, sizes_m, passing)`` triples at their own sieve sizes,
     plotted as markers, coloured like the window at the same position when the counts match.
+    ``bands``: one (P5, P95) passing pair per window, shaded in the window's colour under its curve.
     """
     sizes = _sizes("sizes_m", sizes_m, decreasing=True)
     primary = _passing("primary_passing", primary_passing, sizes.size)
     window_curves = _curves("windows", windows, sizes.size, allow_empty=False)
+    band_pairs = _bands(bands, len(window_curves), sizes.size)
     contrast_curves = _curves("contrast", contrast, sizes.size, allow_empty=True)
     measured_sets = []
     for k, item in enumerate(measured):
@@ -188,6 +290,7 @@ def drawpoint_vs_time_chart(
     colours = [f"C{k % 10}" for k in range(len(window_curves))]
     size_mm = sizes * MM_PER_M
     fig, ax = _psd_axes(title or "Drawpoint PSD against time drawn")
+    _shade(ax, size_mm, band_pairs, colours, bands)
     ax.plot(size_mm, 100.0 * primary, color="black", lw=2, label="primary")
     for (label, values), colour in zip(window_curves, colours, strict=True):
         ax.plot(size_mm, 100.0 * values, color=colour, lw=1.8, label=label)
@@ -224,6 +327,7 @@ def cave_to_mill_dem_chart(
     path: str | Path,
     *,
     measured_sag_feed: tuple[ArrayLike, ArrayLike] | None = None,
+    bands: Bands | None = None,
     title: str = "",
 ) -> Path:
     """Paper Fig. 7: primary → drawpoint → crusher → stockpile → SAG feed, with the measured SAG feed.
@@ -231,10 +335,12 @@ def cave_to_mill_dem_chart(
     ``stages`` = ``(label, passing)`` in chain order, passing (fractions 0–1) at ``sizes_m`` (upper
     size of each class, m, strictly decreasing); coloured along the chain by a colour map.
     ``measured_sag_feed`` = ``(sizes_m, passing)`` at its own sieve sizes, drawn as a dotted black
-    line with markers labelled "measured SAG feed".
+    line with markers labelled "measured SAG feed". ``bands``: a (P5, P95) passing pair or None per
+    stage, shaded in the stage's colour under its curve.
     """
     sizes = _sizes("sizes_m", sizes_m, decreasing=True)
     stage_curves = _curves("stages", stages, sizes.size, allow_empty=False)
+    band_pairs = _bands(bands, len(stage_curves), sizes.size)
     measured = None
     if measured_sag_feed is not None:
         if len(measured_sag_feed) != 2:
@@ -248,6 +354,7 @@ def cave_to_mill_dem_chart(
 
     fig, ax = _psd_axes(f"Cave to mill: {title}" if title else "Cave to mill")
     colours = plt.cm.viridis(np.linspace(0.0, 0.9, len(stage_curves)))
+    _shade(ax, sizes * MM_PER_M, band_pairs, colours, bands)
     for (label, values), colour in zip(stage_curves, colours, strict=True):
         ax.plot(sizes * MM_PER_M, 100.0 * values, marker=".", ms=3, color=colour, label=label)
     if measured is not None:

@@ -9,6 +9,10 @@ Messages name the key and the value, in one of three forms:
 Python and NumPy real scalars (and 0-d real arrays) are accepted; booleans and strings are refused
 (``True`` is an ``int`` in Python, never a measurement). Callers prefix their own context, e.g.
 ``f"crusher 'jaw': {exc}"``.
+
+:func:`number_or_array` also takes a NumPy array of real numbers (a batch of sampled parameters) and
+checks it elementwise; its message names the first offending element and its index:
+``b must be finite and > 0, got nan at index 3``.
 """
 
 from __future__ import annotations
@@ -17,6 +21,7 @@ import math
 import numbers
 
 import numpy as np
+from numpy.typing import NDArray
 
 
 def _real(name: str, value: object) -> float:
@@ -29,6 +34,16 @@ def _real(name: str, value: object) -> float:
 
 def _fmt(bound: float) -> str:
     return f"{bound:g}"
+
+
+def _condition(low: float | None, high: float | None, low_open: bool, high_open: bool) -> str:
+    if low is not None and high is not None:
+        return f"in {'(' if low_open else '['}{_fmt(low)}, {_fmt(high)}{')' if high_open else ']'}"
+    if low is not None:
+        return f"finite and {'>' if low_open else '≥'} {_fmt(low)}"
+    if high is not None:
+        return f"finite and {'<' if high_open else '≤'} {_fmt(high)}"
+    return "a finite number"
 
 
 def number(
@@ -46,15 +61,40 @@ def number(
     too_high = high is not None and not (v < high if high_open else v <= high)
     if math.isfinite(v) and not too_low and not too_high:
         return v
-    if low is not None and high is not None:
-        cond = f"in {'(' if low_open else '['}{_fmt(low)}, {_fmt(high)}{')' if high_open else ']'}"
-    elif low is not None:
-        cond = f"finite and {'>' if low_open else '≥'} {_fmt(low)}"
-    elif high is not None:
-        cond = f"finite and {'<' if high_open else '≤'} {_fmt(high)}"
-    else:
-        cond = "a finite number"
-    raise ValueError(f"{name} must be {cond}, got {value!r}")
+    raise ValueError(f"{name} must be {_condition(low, high, low_open, high_open)}, got {value!r}")
+
+
+def number_or_array(
+    name: str,
+    value: object,
+    *,
+    low: float | None = None,
+    high: float | None = None,
+    low_open: bool = False,
+    high_open: bool = False,
+) -> float | NDArray[np.float64]:
+    """:func:`number` for a scalar; a NumPy array (ndim ≥ 1, real dtype) is checked elementwise.
+
+    An array comes back as a read-only float64 copy; the message names the first offending element
+    (C order) and its index. Lists are refused like any other non-number (a config value is a scalar).
+    """
+    if not (isinstance(value, np.ndarray) and value.ndim >= 1):
+        return number(name, value, low=low, high=high, low_open=low_open, high_open=high_open)
+    if value.dtype.kind not in "fiu":
+        raise ValueError(f"{name} must be a finite number or an array of them, got dtype {value.dtype}")
+    v = np.array(value, dtype=float)
+    ok = np.isfinite(v)
+    if low is not None:
+        ok &= v > low if low_open else v >= low
+    if high is not None:
+        ok &= v < high if high_open else v <= high
+    if not np.all(ok):
+        index = tuple(int(i) for i in np.unravel_index(int(np.argmin(ok)), v.shape))
+        where = index[0] if len(index) == 1 else index
+        cond = _condition(low, high, low_open, high_open)
+        raise ValueError(f"{name} must be {cond}, got {float(v[index])!r} at index {where}")
+    v.setflags(write=False)
+    return v
 
 
 def finite(name: str, value: object) -> float:
@@ -79,4 +119,4 @@ def in_range(
     return number(name, value, low=low, high=high, low_open=low_open, high_open=high_open)
 
 
-__all__ = ["finite", "in_range", "non_negative", "number", "positive"]
+__all__ = ["finite", "in_range", "non_negative", "number", "number_or_array", "positive"]

@@ -38,6 +38,7 @@ from cavefrag.comminution.compression import HardinParameters
 from cavefrag.config_checks import MAX_SIZE_CLASSES, RESERVED_STAGES, size_class_count
 from cavefrag.resources import SCHEMA_PATH, repository_file
 from cavefrag.studies.settings import check_study_settings
+from cavefrag.studies.uncertain_inputs import check_uncertainty
 from cavefrag.yaml_strict import StrictYAMLError, read_yaml_strict
 
 NO_CONFIGFILE = (
@@ -198,6 +199,7 @@ def check_semantics(cfg: Mapping[str, Any]) -> None:
     _built("circuit.devices", build_flowsheet, cfg["circuit"]["devices"], ore)
     _built("attrition", config_checks.check_input_files, cfg)
     _built("speed_accuracy", check_study_settings, cfg)
+    _built("uncertainty", check_uncertainty, cfg)
 
 
 def _built(key: str, build: Callable[..., T], *args: Any) -> T:

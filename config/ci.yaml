@@ -41,3 +41,5 @@ speed_accuracy:       # `snakemake speed_accuracy --configfile config/ci.yaml`: 
     strain_interval_months: [0.5]
     column_height_m: [40.0]
   comminution: {size_ratio: [2.8284271247461903], energy_bins: [8, 64]}
+
+uncertainty: {samples: 32, element_bins: 16}   # the default mine's inputs, few samples

@@ -58,3 +58,21 @@ circuit:
 
 measured:             # no sieving of this illustrative mine: a SYNTHETIC set shows the back-analysis
   synthetic: {xi: 0.05, noise_sd: 0.01, seed: 1}
+
+uncertainty:          # bands and Sobol indices (docs/uncertainty.md): ILLUSTRATIVE spreads, not measured ones
+  samples: 1024       # Sobol base samples: 1024 x (14 inputs + 2) = 16 384 model runs, ~11 s
+  inputs:             # centred on this file's values; relative spreads follow an edited value
+    cave.shear_efficiency_xi: {distribution: from_backanalysis}   # normal from its 95 % interval
+    ore.a_pct: {distribution: normal, relative_sd: 0.05}
+    ore.b_t_per_kwh: {distribution: normal, relative_sd: 0.10}
+    ore.t_family.scale: {distribution: normal, relative_sd: 0.05}
+    ore.hardin.strength_pa: {distribution: lognormal, log_sd: 0.5}
+    ore.hardin.n_b: {distribution: normal, relative_sd: 0.10}
+    primary_psd.x50_m: {distribution: lognormal, log_sd: 0.15}
+    primary_psd.n: {distribution: normal, relative_sd: 0.10}
+    cave.air_gap_m: {distribution: normal, relative_sd: 0.20}
+    mine.bulk_porosity: {distribution: normal, relative_sd: 0.05}
+    circuit.grizzly.d50c_m: {distribution: normal, relative_sd: 0.05}
+    circuit.gyratory.k1_m: {distribution: normal, relative_sd: 0.05}
+    circuit.gyratory.k2_m: {distribution: normal, relative_sd: 0.05}
+    circuit.gyratory.t10_pct: {distribution: normal, relative_sd: 0.10}

@@ -155,6 +155,7 @@ def test_back_analysis_recovers_the_synthetic_xi(ci_results):
         "xi_backanalysis",
         "section_shear_strain",
         "section_octahedral_stress",
+        "sensitivity",
     ],
 )
 def test_chart_is_a_real_png(ci_results, chart):
@@ -290,6 +291,39 @@ def test_changing_an_ore_or_circuit_value_reruns_no_liggghts_rule(ci_root):
     circuit = write_overlay(ci_root, "circuit.yaml", {"circuit": {"devices": devices}})
     jobs = planned_jobs(snakemake(ci_root, "-n", configfiles=(CI, circuit)))
     assert "circuit" in jobs and "cave_hybrid" not in jobs and not DEM_RULES & set(jobs), jobs
+
+
+def test_uncertainty_bands_bracket_the_forecasts_and_match_the_workflow(ci_results):
+    results, cfg = ci_results
+    bands = pd.read_csv(results / "uncertainty" / "bands.csv")
+    assert np.all(bands["passing_p5"] <= bands["passing_p50"] + 1e-12)
+    assert np.all(bands["passing_p50"] <= bands["passing_p95"] + 1e-12)
+    inputs = cfg["uncertainty"]["inputs"]
+    for window in windows(cfg):
+        for stage in stage_names(cfg):
+            rows = bands[(bands["window"] == window) & (bands["stage"] == stage)]
+            grid, retained = read_psd_csv(results / "psd" / f"{stage}_{window}.csv")
+            np.testing.assert_allclose(rows["size_m"], grid.upper_m, rtol=1e-12)
+            # the sampled model at the config's values is the workflow's curve, to the bins' error
+            assert np.abs(rows["passing_at_config"] - psd.passing(retained)).max() < 5e-3, (window, stage)
+            assert (rows["passing_p95"] - rows["passing_p5"]).max() > 1e-3, (window, stage)  # a real band
+    summary = json.loads((results / "uncertainty" / "summary.json").read_text())
+    assert summary["model_runs"] == cfg["uncertainty"]["samples"] * (len(inputs) + 2)
+    assert summary["band_samples"] == 2 * cfg["uncertainty"]["samples"]
+    sensitivity = pd.read_csv(results / "uncertainty" / "sensitivity.csv")
+    assert len(sensitivity) == 3 * len(inputs) and set(sensitivity["input"]) == set(inputs)
+    assert np.all(np.isfinite(sensitivity[["S1", "ST", "S1_conf", "ST_conf"]].to_numpy()))
+
+
+def test_an_uncertainty_edit_reruns_only_the_study_and_its_charts(ci_root):
+    spec = {
+        "uncertainty": {"inputs": {"ore.a_times_b": {"distribution": "uniform", "low": 50.0, "high": 60.0}}}
+    }
+    jobs = set(
+        planned_jobs(snakemake(ci_root, "-n", configfiles=(CI, write_overlay(ci_root, "unc.yaml", spec))))
+    )
+    assert {"uncertainty", "drawpoint_vs_time", "cave_to_mill"} <= jobs
+    assert not (DEM_RULES | {"cave_hybrid", "circuit", "xi_backanalysis"}) & jobs, jobs
 
 
 def test_config_override_on_the_command_line_merges_like_a_file(ci_root):

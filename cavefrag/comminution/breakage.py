@@ -5,10 +5,16 @@ Specific energies are J/kg inside; b is in t/kWh and converted here (``energy.J_
 The product curve of a parent is rebuilt from its t_n by one of two named conventions,
 :data:`APPEARANCE_CONVENTIONS` (``docs/t_family_conventions.md``): ``no_t1_knot`` for low-energy
 events, ``t1_knot`` (JK-style) for crushers; :class:`Appearance` says which applies to what.
+
+Batches: A, b and the t-family ``scale`` may be NumPy arrays (one value per sampled parameter set,
+:meth:`OreBreakage.with_values`); they broadcast to the leading shape ``(...)`` of the ``(..., n)``
+arrays processed, and every element of a batch gets the same numbers, bit for bit, as a call with
+that element's scalar parameters.
 """
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
@@ -72,9 +78,16 @@ def _specific_energy(values: ArrayLike) -> NDArray[np.float64]:
     return energy
 
 
-def t10_jk_pct(specific_energy_j_per_kg: ArrayLike, a_pct: float, b_t_per_kwh: float) -> NDArray[np.float64]:
-    """Eq. (2): t10 = A (1 − exp(−b·Ecs)) with Ecs in kWh/t (converted from J/kg here)."""
-    _check_ab(a_pct, b_t_per_kwh)
+def t10_jk_pct(
+    specific_energy_j_per_kg: ArrayLike,
+    a_pct: float | NDArray[np.float64],
+    b_t_per_kwh: float | NDArray[np.float64],
+) -> NDArray[np.float64]:
+    """Eq. (2): t10 = A (1 − exp(−b·Ecs)) with Ecs in kWh/t (converted from J/kg here).
+
+    A and b may be arrays (checked elementwise); they broadcast with the energy (NumPy rules).
+    """
+    a_pct, b_t_per_kwh = _check_ab(a_pct, b_t_per_kwh)
     energy = _specific_energy(specific_energy_j_per_kg)
     ecs = kwh_per_t_from_j_per_kg(energy)
     return a_pct * -np.expm1(-b_t_per_kwh * ecs)
@@ -83,7 +96,7 @@ def t10_jk_pct(specific_energy_j_per_kg: ArrayLike, a_pct: float, b_t_per_kwh: f
 def t10_shi_kojovic_pct(
     specific_energy_j_per_kg: ArrayLike,
     size_m: ArrayLike,
-    m_pct: float,
+    m_pct: float | NDArray[np.float64],
     f_mat_kg_per_j_m: float,
     e_min_j_per_kg: float = 0.0,
     impacts: float = 1.0,
@@ -92,9 +105,9 @@ def t10_shi_kojovic_pct(
 
     x is the particle size (m), Ecs and E_min in J/kg, f_mat in kg/(J·m), k the number of impacts.
     Energies below E_min give no breakage. With k = 1 and E_min = 0 this is eq. (2) with
-    b [t/kWh] = 3600 · f_mat · x.
+    b [t/kWh] = 3600 · f_mat · x. M may be an array (broadcast with the energy and size).
     """
-    _check_ab(m_pct, f_mat_kg_per_j_m)
+    m_pct, f_mat_kg_per_j_m = _check_ab(m_pct, f_mat_kg_per_j_m)
     checks.non_negative("e_min_j_per_kg", e_min_j_per_kg)
     excess = np.maximum(_specific_energy(specific_energy_j_per_kg) - e_min_j_per_kg, 0.0)
     return m_pct * -np.expm1(-f_mat_kg_per_j_m * np.asarray(size_m, dtype=float) * impacts * excess)
@@ -106,10 +119,18 @@ class TFamily:
 
     Each curve is a PCHIP (monotone cubic) through (0, 0), the table rows and the anchor (100, 100),
     so t10 = 0 means no breakage and t10 → 100 means everything is fine.
+
+    ``scale`` s (> 0; ``ore.t_family.scale``) widens (s > 1) or narrows (s < 1) the product curve
+    around t10: t_n' = t10 · (t_n / t10)^s for n in ``T_FAMILY_N`` (:meth:`knots_pct`). It is this
+    project's parametrisation of the uncertainty of the t-family shape, one number on top of the
+    table (Narayanan & Whiten 1988; Napier-Munn et al. 1996, ch. 4), not a JK convention; s = 1 is
+    the table itself. It may be an array (one value per sampled parameter set), broadcast to the
+    leading shape of the t10 arrays the table is read at.
     """
 
     t10_pct: NDArray[np.float64]
     tn_pct: Mapping[int, NDArray[np.float64]]
+    scale: float | NDArray[np.float64] = 1.0
     _curves: tuple[PchipInterpolator, ...] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -141,15 +162,34 @@ class TFamily:
         curves = tuple(PchipInterpolator(x, np.concatenate([[0.0], cols[n], [100.0]])) for n in T_FAMILY_N)
         object.__setattr__(self, "t10_pct", t10)
         object.__setattr__(self, "tn_pct", cols)
+        object.__setattr__(
+            self, "scale", checks.number_or_array("t_family.scale", self.scale, low=0.0, low_open=True)
+        )
         object.__setattr__(self, "_curves", curves)
 
-    def knots_pct(self, t10_pct: ArrayLike) -> NDArray[np.float64]:
+    def knots_pct(
+        self, t10_pct: ArrayLike, *, scale: float | NDArray[np.float64] | None = None
+    ) -> NDArray[np.float64]:
         """Product cumulative passing (%) at Y/n for n = 1, 2, 4, 10, 25, 50, 75; shape (..., 7).
 
-        Order across sizes is enforced (t2 ≥ t4 ≥ t10 ≥ t25 …) so the product curve is monotone.
+        t_n is read off the table's curves at t10 and clipped to [0, 100] %; with a scale s ≠ 1
+        (``scale``, default :attr:`scale`) it becomes t10 · (t_n / t10)^s, clipped again (t10 = 0
+        stays no breakage). An array s broadcasts to ``t10_pct.shape[:-1]`` (one s per row of
+        t10 values, as :func:`product_passing` passes them); elements with s = 1 keep the table's
+        t_n exactly. Order across sizes is then enforced (t2 ≥ t4 ≥ t10 ≥ t25 …) so the product
+        curve is monotone.
         """
+        if scale is None:
+            return self._knots(t10_pct, self.scale)
+        return self._knots(t10_pct, checks.number_or_array("t_family.scale", scale, low=0.0, low_open=True))
+
+    def _knots(self, t10_pct: ArrayLike, s: float | NDArray[np.float64]) -> NDArray[np.float64]:
+        """:meth:`knots_pct` with a checked scale ``s``."""
         t10 = np.clip(np.asarray(t10_pct, dtype=float), 0.0, 100.0)
         t2, t4, t25, t50, t75 = (np.clip(c(t10), 0.0, 100.0) for c in self._curves)
+        if not _all_one(s):
+            exponent = _row_values("t_family.scale", s, t10.shape)
+            t2, t4, t25, t50, t75 = (_widen(t10, tn, exponent) for tn in (t2, t4, t25, t50, t75))
         t4 = np.maximum(t4, t10)
         t2 = np.maximum(t2, t4)
         t25 = np.minimum(t25, t10)
@@ -158,30 +198,104 @@ class TFamily:
         return np.stack([np.full_like(t10, 100.0), t2, t4, t10, t25, t50, t75], axis=-1)
 
 
+def _all_one(scale: float | NDArray[np.float64]) -> bool:
+    """Whether a t-family scale is 1 everywhere (the table as it is, no transform)."""
+    return bool(np.all(scale == 1.0)) if isinstance(scale, np.ndarray) else scale == 1.0
+
+
+def _row_values(
+    name: str, values: float | NDArray[np.float64], shape: tuple[int, ...]
+) -> NDArray[np.float64]:
+    """``values`` (a scalar, or an array broadcasting to ``shape[:-1]``) laid out contiguously over
+    ``shape``, the same per row: one operand layout whatever the batch, so each element gets the
+    same bits as alone."""
+    v = np.asarray(values, dtype=float)
+    if v.ndim:
+        lead = shape[:-1]
+        if not _broadcasts(v.shape, lead):
+            raise ValueError(f"{name} of shape {v.shape} does not broadcast to the leading shape {lead}")
+        v = v[..., None]
+    return np.broadcast_to(v, shape).copy()  # C order, 0-d kept
+
+
+def _broadcasts(shape: tuple[int, ...], lead: tuple[int, ...]) -> bool:
+    """Whether an array of ``shape`` broadcasts to ``lead`` (without growing it)."""
+    try:
+        return np.broadcast_shapes(shape, lead) == lead
+    except ValueError:
+        return False
+
+
+def _widen(
+    t10: NDArray[np.float64], tn: NDArray[np.float64], exponent: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """t10 · (t_n / t10)^s clipped to [0, 100] % (:class:`TFamily` ``scale``); t_n where s = 1 or t10 = 0."""
+    ratio = np.divide(tn, t10, out=np.zeros_like(tn), where=t10 > 0.0)
+    widened = np.clip(t10 * np.power(ratio, exponent), 0.0, 100.0)
+    return np.where(exponent == 1.0, tn, widened)
+
+
 @dataclass(frozen=True)
 class OreBreakage:
     """An ore's impact-breakage parameters: JK A (%), b (t/kWh), t-family, optional Shi–Kojovic size effect.
 
     With ``f_mat_kg_per_j_m`` set, t10 depends on the parent size (Shi & Kojovic 2007) with M = A;
     otherwise eq. (2) applies to every size.
+
+    A, b and ``t_family.scale`` may be arrays (a batch of sampled parameter sets, built with
+    :meth:`with_values`), checked elementwise; they must broadcast together and, in
+    :func:`impact_breakage`, to the leading shape of the PSDs broken.
     """
 
-    a_pct: float
-    b_t_per_kwh: float
+    a_pct: float | NDArray[np.float64]
+    b_t_per_kwh: float | NDArray[np.float64]
     t_family: TFamily
     f_mat_kg_per_j_m: float | None = None
     e_min_j_per_kg: float = 0.0
     appearance: Appearance = Appearance()
 
     def __post_init__(self) -> None:
-        _check_ab(self.a_pct, self.b_t_per_kwh)
+        a, b = _check_ab(self.a_pct, self.b_t_per_kwh)
+        for key, value in (("a_pct", a), ("b_t_per_kwh", b)):
+            if isinstance(value, np.ndarray):  # scalars are kept as given
+                object.__setattr__(self, key, value)
+        try:
+            np.broadcast_shapes(np.shape(a), np.shape(b), np.shape(self.t_family.scale))
+        except ValueError:
+            raise ValueError(
+                f"ore parameter arrays do not broadcast together: a_pct {np.shape(a)}, "
+                f"b_t_per_kwh {np.shape(b)}, t_family.scale {np.shape(self.t_family.scale)}"
+            ) from None
+
+    def with_values(
+        self,
+        *,
+        a_pct: float | NDArray[np.float64] | None = None,
+        b_t_per_kwh: float | NDArray[np.float64] | None = None,
+        t_family_scale: float | NDArray[np.float64] | None = None,
+    ) -> OreBreakage:
+        """A copy with A (%), b (t/kWh) and/or the t-family scale replaced (``None``: kept).
+
+        Values may be floats or arrays (e.g. shape (S,) for S sampled parameter sets): this is how a
+        batch ore is made for :func:`impact_breakage` and the handling-circuit devices.
+        """
+        changes: dict[str, Any] = {}
+        if a_pct is not None:
+            changes["a_pct"] = a_pct
+        if b_t_per_kwh is not None:
+            changes["b_t_per_kwh"] = b_t_per_kwh
+        if t_family_scale is not None:
+            changes["t_family"] = dataclasses.replace(self.t_family, scale=t_family_scale)
+        return dataclasses.replace(self, **changes)
 
     @classmethod
     def from_config(cls, ore: Mapping[str, Any]) -> OreBreakage:
         """From the validated ``ore`` section (A, b, t-family table, size effect, appearance conventions)."""
         table = ore["t_family"]
         t_family = TFamily(
-            np.asarray(table["t10"], float), {n: np.asarray(table[f"t{n}"], float) for n in T_FAMILY_N}
+            np.asarray(table["t10"], float),
+            {n: np.asarray(table[f"t{n}"], float) for n in T_FAMILY_N},
+            scale=table.get("scale", 1.0),
         )
         size_effect = ore.get("size_effect", {})
         shi_kojovic = size_effect.get("model", "none") == "shi_kojovic"
@@ -195,12 +309,15 @@ class OreBreakage:
         )
 
     def t10_pct(self, specific_energy_j_per_kg: ArrayLike, size_m: ArrayLike) -> NDArray[np.float64]:
-        """t10 (%) for the given specific energy (J/kg) and parent size (m), broadcast together."""
+        """t10 (%) for the given specific energy (J/kg) and parent size (m), broadcast together (and
+        with array A, b by NumPy rules)."""
         energy = np.asarray(specific_energy_j_per_kg, dtype=float)
         if self.f_mat_kg_per_j_m is None:
             return np.broadcast_to(
                 t10_jk_pct(energy, self.a_pct, self.b_t_per_kwh),
-                np.broadcast_shapes(energy.shape, np.shape(size_m)),
+                np.broadcast_shapes(
+                    energy.shape, np.shape(size_m), np.shape(self.a_pct), np.shape(self.b_t_per_kwh)
+                ),
             ).copy()
         return t10_shi_kojovic_pct(energy, size_m, self.a_pct, self.f_mat_kg_per_j_m, self.e_min_j_per_kg)
 
@@ -224,7 +341,8 @@ def appearance_matrix(
       convention). A broken parent leaves its class faster: ∝ t10^{0.31} on √2 sieves.
 
     In both the product passes Y/10 with t10 exactly; t10 = 0 gives B = I. Columns sum to 1; B is
-    lower triangular.
+    lower triangular. The t_n are those of ``t_family`` with its ``scale`` (an array scale
+    broadcasts to ``t10_pct.shape[:-1]``, one per matrix).
     """
     cum = product_passing(grid, t10_pct, t_family, convention=convention)
     lower = np.concatenate([cum[..., 1:, :], np.zeros_like(cum[..., :1, :])], axis=-2)
@@ -252,7 +370,14 @@ def product_passing(
     lead = t10.shape[:-1]
     flat = t10.reshape(-1, n)
     same = bool(np.all(flat == flat[:, :1]))
-    knots = t_family.knots_pct(flat[:, :1] if same else flat) / 100.0
+    scale = t_family.scale
+    if isinstance(scale, np.ndarray):
+        if not _broadcasts(scale.shape, lead):
+            raise ValueError(
+                f"t_family.scale of shape {scale.shape} does not broadcast to the leading shape {lead}"
+            )
+        scale = np.broadcast_to(scale, lead).reshape(-1)
+    knots = t_family._knots(flat[:, :1] if same else flat, scale) / 100.0
     return np.moveaxis(_passing_by_sieve(grid, knots, convention), -1, 0).reshape(*lead, n, n)
 
 
@@ -355,34 +480,70 @@ def impact_breakage(
 ) -> NDArray[np.float64]:
     """Break every element's PSD once with its own specific energy (J/kg), vectorised in chunks.
 
-    ``retained`` is (..., n), ``specific_energy_j_per_kg`` broadcasts to the leading shape (...).
-    Each parent class gets t10 from the ore at that energy and its representative size (eq. 2 or
-    Shi–Kojovic). ``convention`` defaults to the ore's ``appearance.low_energy``.
+    ``retained`` is (..., n), ``specific_energy_j_per_kg`` broadcasts to the leading shape (...),
+    and so do the ore's A, b and t-family scale when they are arrays (a batch of parameter sets):
+    each element breaks with its own energy, A, b and scale. Each parent class gets t10 from the ore
+    at that energy and its representative size (eq. 2, Napier-Munn et al. 1996; or Shi–Kojovic with
+    M = A). ``convention`` defaults to the ore's ``appearance.low_energy``.
     """
     convention = ore.appearance.low_energy if convention is None else check_convention(convention)
     psd = np.asarray(retained, dtype=float)
-    energy = np.broadcast_to(np.asarray(specific_energy_j_per_kg, dtype=float), psd.shape[:-1])
+    lead = psd.shape[:-1]
+    energy = np.broadcast_to(np.asarray(specific_energy_j_per_kg, dtype=float), lead)
     flat_psd = psd.reshape(-1, grid.n)
     flat_energy = energy.reshape(-1)
+    params = [
+        _flat_parameter(name, value, lead)
+        for name, value in (
+            ("a_pct", ore.a_pct),
+            ("b_t_per_kwh", ore.b_t_per_kwh),
+            ("t_family.scale", ore.t_family.scale),
+        )
+    ]
     out = np.empty_like(flat_psd)
     for start in range(0, flat_psd.shape[0], _CHUNK_ELEMENTS):
         stop = start + _CHUNK_ELEMENTS
-        knots = _parent_knots_pct(grid, ore, flat_energy[start:stop]) / 100.0
+        a, b, scale = (p[start:stop] if isinstance(p, np.ndarray) else p for p in params)
+        knots = _parent_knots_pct(grid, ore, flat_energy[start:stop], a, b, scale) / 100.0
         cum = _passing_by_sieve(grid, knots, convention)  # C[i, j, e]
         out[start:stop] = retained_from_passing(_matvec(cum, flat_psd[start:stop].T).T)
     return out.reshape(psd.shape)
 
 
+def _flat_parameter(name: str, value: float | NDArray[np.float64], lead: tuple[int, ...]) -> Any:
+    """A scalar ore parameter as it is; an array one broadcast to ``lead`` and flattened like the elements."""
+    if not isinstance(value, np.ndarray):
+        return value
+    if not _broadcasts(value.shape, lead):
+        raise ValueError(
+            f"ore {name} of shape {value.shape} does not broadcast to the leading shape {lead} of the PSDs"
+        )
+    return np.broadcast_to(value, lead).reshape(-1)
+
+
 def _parent_knots_pct(
-    grid: SizeGrid, ore: OreBreakage, energy_j_per_kg: NDArray[np.float64]
+    grid: SizeGrid,
+    ore: OreBreakage,
+    energy_j_per_kg: NDArray[np.float64],
+    a_pct: Any,
+    b_t_per_kwh: Any,
+    scale: Any,
 ) -> NDArray[np.float64]:
     """t-family knots (%) of each element's parents, (e, 1, 7) without the size effect (eq. 2 gives every
-    class the same t10, so one set per element), (e, n, 7) with Shi–Kojovic (t10 per parent size)."""
+    class the same t10, so one set per element), (e, n, 7) with Shi–Kojovic (t10 per parent size).
+    ``a_pct``, ``b_t_per_kwh`` and ``scale`` are the ore's scalars or one value per element (e,)."""
     if ore.f_mat_kg_per_j_m is None:
-        t10 = t10_jk_pct(energy_j_per_kg, ore.a_pct, ore.b_t_per_kwh)[:, None]
+        t10 = t10_jk_pct(energy_j_per_kg, a_pct, b_t_per_kwh)[:, None]
     else:
-        t10 = ore.t10_pct(energy_j_per_kg[:, None], grid.representative_m[None, :])
-    return ore.t_family.knots_pct(t10)
+        m_pct = a_pct[:, None] if isinstance(a_pct, np.ndarray) else a_pct
+        t10 = t10_shi_kojovic_pct(
+            energy_j_per_kg[:, None],
+            grid.representative_m[None, :],
+            m_pct,
+            ore.f_mat_kg_per_j_m,
+            ore.e_min_j_per_kg,
+        )
+    return ore.t_family._knots(t10, scale)
 
 
 def _matvec(cum: NDArray[np.float64], feed: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -395,9 +556,15 @@ def _matvec(cum: NDArray[np.float64], feed: NDArray[np.float64]) -> NDArray[np.f
     return total
 
 
-def _check_ab(a_pct: float, b: float) -> None:
-    checks.in_range("A (t10 limit, %)", a_pct, 0.0, 100.0, low_open=True)
-    checks.positive("b", b)
+def _check_ab(a_pct: Any, b: Any) -> tuple[Any, Any]:
+    """A in (0, 100] % and b > 0 (or f_mat), each a number or an array checked elementwise; the
+    arrays come back as read-only float arrays, scalars as given."""
+    a_checked = checks.number_or_array("A (t10 limit, %)", a_pct, low=0.0, high=100.0, low_open=True)
+    b_checked = checks.number_or_array("b", b, low=0.0, low_open=True)
+    return (
+        a_checked if isinstance(a_checked, np.ndarray) else a_pct,
+        b_checked if isinstance(b_checked, np.ndarray) else b,
+    )
 
 
 __all__ = [

@@ -2,6 +2,11 @@
 
 The device models are in :mod:`cavefrag.comminution.devices`; this module turns the config's ordered
 ``circuit.devices`` list into device objects and runs a PSD through them, checking mass at every step.
+
+Batches: a spec's numeric values may be NumPy arrays (shape (S,) for S sampled parameter sets) and
+the ore may carry array A, b and t-family scale (:meth:`OreBreakage.with_values`); the feed is then
+(S, n) (or any (..., n) the arrays broadcast to) and every row runs through its own parameters, bit
+for bit as a run of that row alone (Whiten 1972, 1974; Napier-Munn et al. 1996 for the devices).
 """
 
 from __future__ import annotations
@@ -101,7 +106,10 @@ def build_device(spec: Mapping[str, Any], ore: OreBreakage) -> Device:
 
 
 def build_flowsheet(specs: Sequence[Mapping[str, Any]], ore: OreBreakage) -> tuple[Device, ...]:
-    """Devices in flowsheet order; every name (oversize devices included) must be unique."""
+    """Devices in flowsheet order; every name (oversize devices included) must be unique.
+
+    Numeric spec values may be floats or NumPy arrays (checked elementwise), the ore a batch ore.
+    """
     if isinstance(specs, (str, bytes, Mapping)) or not isinstance(specs, Sequence):
         raise ValueError(f"flowsheet must be a list of device specs, got {specs!r}")
     devices = tuple(build_device(spec, ore) for spec in specs)
@@ -118,15 +126,16 @@ def run_flowsheet(
 ) -> list[tuple[str, NDArray[np.float64]]]:
     """Apply ``devices`` in order: ``[(name, PSD after that device), …]`` (feed not included).
 
-    The feed and every output are checked; an output may differ from its input's mass by at most
-    ``MASS_TOLERANCE`` (then it is renormalised), else ``ValueError``.
+    ``feed`` is one PSD (n,) or a batch (..., n); the devices' array parameters broadcast to its
+    leading shape. The feed and every output are checked row by row; an output row may differ from
+    its input's mass by at most ``MASS_TOLERANCE`` (then it is renormalised), else ``ValueError``.
     """
-    psd = check_psd(feed, "feed")
-    if psd.shape != (grid.n,):
-        raise ValueError(f"feed must be a 1-D PSD with {grid.n} classes, got shape {psd.shape}")
+    psd = np.ascontiguousarray(check_psd(feed, "feed"))  # each row's sums as that row's alone
+    if psd.shape[-1:] != (grid.n,):
+        raise ValueError(f"feed must be PSDs with {grid.n} classes on the last axis, got shape {psd.shape}")
     out: list[tuple[str, NDArray[np.float64]]] = []
     for device in devices:
-        psd = conserve_mass(device.apply(grid, psd), float(psd.sum()), f"device {device.name!r}")
+        psd = conserve_mass(device.apply(grid, psd), psd.sum(axis=-1), f"device {device.name!r}")
         out.append((device.name, psd))
     return out
 

@@ -70,22 +70,38 @@ def relative_breakage(grid: SizeGrid, before: ArrayLike, after: ArrayLike) -> ND
 
 @dataclass(frozen=True)
 class HardinParameters:
-    """Parameters of ``S = (σ_oct/σ_s)(e/e_ref)^κ`` and ``B_r = S^{n_b}/(1 + S^{n_b})``."""
+    """Parameters of ``S = (σ_oct/σ_s)(e/e_ref)^κ`` and ``B_r = S^{n_b}/(1 + S^{n_b})``.
 
-    strength_pa: float
-    n_b: float
+    A parameter may be an array (one value per sample of an uncertainty study) that broadcasts
+    against the stresses :func:`predicted_relative_breakage` is given."""
+
+    strength_pa: float | NDArray[np.float64]
+    n_b: float | NDArray[np.float64]
     void_ratio_ref: float
     void_ratio_exponent: float
 
     def __post_init__(self) -> None:
         for name in ("strength_pa", "n_b", "void_ratio_ref"):
-            checks.positive(name, getattr(self, name))
-        checks.non_negative("void_ratio_exponent", self.void_ratio_exponent)
+            _each(checks.positive, name, getattr(self, name))
+        _each(checks.non_negative, "void_ratio_exponent", self.void_ratio_exponent)
 
     @classmethod
     def from_config(cls, hardin: Mapping[str, Any]) -> HardinParameters:
         """From the validated ``ore.hardin`` config section."""
         return cls(**{name: hardin[name] for name in cls.__dataclass_fields__})
+
+
+def _each(check: Any, name: str, value: object) -> None:
+    """``check(name, value)`` on a scalar, or on the first value of an array that fails it."""
+    if not isinstance(value, np.ndarray) or value.ndim == 0:
+        check(name, value)
+        return
+    values = np.asarray(value, dtype=float).ravel()
+    for start in range(0, values.size, 4096):  # each value through the one check (its message)
+        chunk = values[start : start + 4096]
+        ok = np.isfinite(chunk) & (chunk > 0.0 if check is checks.positive else chunk >= 0.0)
+        if not np.all(ok):
+            check(name, float(chunk[~ok][0]))
 
 
 def predicted_relative_breakage(

@@ -114,11 +114,27 @@ def passing_at(grid: SizeGrid, retained: ArrayLike, size_m: ArrayLike) -> NDArra
 
     ``retained`` must be a PSD (:func:`check_psd`): a zero-mass, unnormalised or NaN row (a drawpoint
     that drew nothing) is refused, not read as a curve."""
+    return passing_at_size(grid, _single_psd(grid, retained, "passing_at"), size_m)
+
+
+def passing_at_size(grid: SizeGrid, retained: ArrayLike, size_m: ArrayLike) -> NDArray[np.float64]:
+    """Fraction finer than ``size_m`` of every PSD of ``retained`` (..., n), as :func:`passing_at`
+    (the PSDs are not checked here); a scalar size gives shape (...)."""
     size = np.asarray(size_m, dtype=float)
-    cum = passing(_single_psd(grid, retained, "passing_at"))
+    cum = passing(retained)
     log_up = np.log(grid.upper_m[::-1])
-    inside = np.interp(np.log(np.maximum(size, grid.upper_m[-1])), log_up, cum[::-1])
-    pan = cum[-1] * np.clip(size / grid.upper_m[-1], 0.0, 1.0)
+    if cum.ndim == 1:
+        inside = np.interp(np.log(np.maximum(size, grid.upper_m[-1])), log_up, cum[::-1])
+    else:
+        if size.ndim:
+            raise ValueError("passing_at_size takes one size for a batch of PSDs")
+        x = float(np.log(max(float(size), grid.upper_m[-1])))
+        k = int(np.clip(np.searchsorted(log_up, x, side="right") - 1, 0, grid.n - 2))
+        reversed_cum = cum[..., ::-1]
+        t = (x - log_up[k]) / (log_up[k + 1] - log_up[k])
+        inside = reversed_cum[..., k] + t * (reversed_cum[..., k + 1] - reversed_cum[..., k])
+        inside = np.where(x >= log_up[-1], reversed_cum[..., -1], inside)
+    pan = cum[..., -1] * np.clip(size / grid.upper_m[-1], 0.0, 1.0)
     return np.where(size >= grid.upper_m[-1], np.where(size >= grid.upper_m[0], 1.0, inside), pan)
 
 
@@ -127,19 +143,26 @@ def size_at_passing(grid: SizeGrid, retained: ArrayLike, fraction: float) -> flo
 
     ``retained`` must be a PSD (:func:`check_psd`); empty classes are fine (all mass in one class
     interpolates inside that class), a zero-mass or unnormalised stream is refused."""
+    return float(sizes_at_passing(grid, _single_psd(grid, retained, "size_at_passing"), fraction))
+
+
+def sizes_at_passing(grid: SizeGrid, retained: ArrayLike, fraction: float) -> NDArray[np.float64]:
+    """:func:`size_at_passing` of every PSD of ``retained`` (..., n) → (...) (m); not checked here."""
     if not 0.0 < fraction < 1.0:
         raise ValueError(f"passing fraction must be in (0, 1), got {fraction!r}")
-    cum = passing(_single_psd(grid, retained, "size_at_passing"))
-    if fraction <= cum[-1]:
-        return float(grid.upper_m[-1] * fraction / cum[-1])
-    # cum is non-increasing with index; find the first sieve whose passing is below the fraction
-    i = int(np.argmax(cum < fraction))
-    hi, lo = cum[i - 1], cum[i]
+    cum = passing(retained)
+    pan = cum[..., -1]
+    # cum is non-increasing with index: the first sieve whose passing is below the fraction (≥ 1 when
+    # the fraction is above the pan's passing; cum[0] = 1)
+    i = np.maximum(np.argmax(cum < fraction, axis=-1), 1)
+    hi = np.take_along_axis(cum, (i - 1)[..., None], axis=-1)[..., 0]
+    lo = np.take_along_axis(cum, i[..., None], axis=-1)[..., 0]
     x_hi, x_lo = grid.upper_m[i - 1], grid.upper_m[i]
-    if hi == lo:
-        return float(x_lo)
-    t = (fraction - lo) / (hi - lo)
-    return float(np.exp(np.log(x_lo) + t * (np.log(x_hi) - np.log(x_lo))))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = (fraction - lo) / (hi - lo)
+        between = np.exp(np.log(x_lo) + t * (np.log(x_hi) - np.log(x_lo)))
+        in_pan = grid.upper_m[-1] * fraction / pan
+    return np.where(fraction <= pan, in_pan, np.where(hi == lo, x_lo, between))
 
 
 def _single_psd(grid: SizeGrid, retained: ArrayLike, caller: str) -> NDArray[np.float64]:

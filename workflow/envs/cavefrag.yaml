@@ -12,6 +12,7 @@ dependencies:
   - meshio >=5.3
   - pyyaml >=6.0
   - jsonschema >=4.17
+  - salib >=1.5
   - pip
   - pip:
       - -e ../..

@@ -195,6 +195,7 @@ else:
 
 rule drawpoint_vs_time:
     input:
+        unpack(bands_input),
         primary=psd_csv(PRIMARY_STAGE),
         drawpoint=[psd_csv("drawpoint", w) for w in WINDOWS],
         xi1=[psd_csv("drawpoint_xi1", w) for w in WINDOWS],
@@ -209,6 +210,7 @@ rule drawpoint_vs_time:
         windows=WINDOWS,
         measured_windows=MEASURED_WINDOWS if DEM_CAVE else [],
         description=config["mine"].get("description", MINE),
+        band_samples=UNCERTAINTY["samples"],
     log:
         f"{LOGS}/drawpoint_vs_time.log",
     benchmark:

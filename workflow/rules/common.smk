@@ -57,6 +57,7 @@ def all_outputs():
         *(CAVE_OUTPUTS if DEM_CAVE else []),
         *([f"{RESULTS}/xi_backanalysis.json", f"{RESULTS}/charts/xi_backanalysis.png"]
           if DEM_CAVE and MEASURED_WINDOWS else []),
+        *(UNCERTAINTY_OUTPUTS if UNCERTAIN else []),
     ]
 
 
@@ -103,6 +104,36 @@ def hybrid_outputs():
 
 def xi_b_input(wildcards):
     return {"xi_b": f"{SHEAR_RESULTS}/xi_b.json"} if XI_FROM_SHEAR_CELL else {}
+
+
+# ==== Uncertainty bands and sensitivity (workflow/rules/uncertainty.smk) ==========================
+UNCERTAINTY = config["uncertainty"]
+UNCERTAIN = bool(UNCERTAINTY["inputs"])
+UNCERTAINTY_DIR = f"{RESULTS}/uncertainty"
+UNCERTAINTY_OUTPUTS = [
+    f"{UNCERTAINTY_DIR}/bands.csv",
+    f"{UNCERTAINTY_DIR}/statistics.csv",
+    f"{UNCERTAINTY_DIR}/sensitivity.csv",
+    f"{UNCERTAINTY_DIR}/summary.json",
+    f"{RESULTS}/charts/sensitivity.png",
+]
+XI_DISTRIBUTION = UNCERTAINTY["inputs"].get("cave.shear_efficiency_xi", {}).get("distribution")
+
+
+def uncertainty_inputs(wildcards):
+    """The DEM element histories (never re-run for a sample) and the ξ sources the config names."""
+    inputs = {}
+    if DEM_CAVE:
+        inputs |= {"histories": f"{HISTORIES_DIR}/histories.h5", "draw_log": f"{HISTORIES_DIR}/draw_log.csv"}
+    if XI_FROM_SHEAR_CELL or XI_DISTRIBUTION == "from_shear_cell":
+        inputs["xi_b"] = f"{SHEAR_RESULTS}/xi_b.json"
+    if XI_DISTRIBUTION == "from_backanalysis":
+        inputs["xi_backanalysis"] = f"{RESULTS}/xi_backanalysis.json"
+    return inputs
+
+
+def bands_input(wildcards):
+    return {"bands": f"{UNCERTAINTY_DIR}/bands.csv"} if UNCERTAIN else {}
 
 
 # ==== MPI launch of the LIGGGHTS rules (issue 8 item 4) ===========================================

@@ -43,6 +43,27 @@ $defs:
     description: values of one knob to run (-)
     maxItems: 12
     items: {type: number, exclusiveMinimum: 0, maximum: 1}
+  uncertain_input:
+    type: object
+    additionalProperties: false
+    required: [distribution]
+    description: >
+      one uncertain input: its distribution and that distribution's values (in the input key's own
+      unit). uniform (low, high); normal (mean, sd or relative_sd; optional low/high truncation);
+      lognormal (median, log_sd; optional low/high truncation); triangular (low, mode, high);
+      for cave.shear_efficiency_xi also from_backanalysis (normal from the ξ back-analysis's 95 %
+      interval) and from_shear_cell (normal from the shear cell's ξ_B and its standard error).
+      mean, median and mode default to the config's own value of the key.
+    properties:
+      distribution: {type: string, enum: [uniform, normal, lognormal, triangular, from_backanalysis, from_shear_cell], description: "the distribution (fixed choices)"}
+      low: {type: number, description: "lower bound: the support of uniform/triangular, the truncation of normal/lognormal"}
+      high: {type: number, description: "upper bound: the support of uniform/triangular, the truncation of normal/lognormal"}
+      mean: {type: number, description: "normal: mean (default: the config value)"}
+      sd: {type: number, minimum: 0, description: "normal: standard deviation (0 = a point)"}
+      relative_sd: {type: number, minimum: 0, maximum: 10, description: "normal: standard deviation as a fraction of the mean (-)"}
+      median: {type: number, exclusiveMinimum: 0, description: "lognormal: median (default: the config value)"}
+      log_sd: {type: number, minimum: 0, maximum: 5, description: "lognormal: standard deviation of ln x (0 = a point) (-)"}
+      mode: {type: number, description: "triangular: mode (default: the config value)"}
   device:
     type: object
     description: >
@@ -207,6 +228,7 @@ properties:
           t25: {$ref: "#/$defs/percent_list"}
           t50: {$ref: "#/$defs/percent_list"}
           t75: {$ref: "#/$defs/percent_list"}
+          scale: {type: number, minimum: 0.2, maximum: 5, default: 1.0, description: "exponent s on the ratios t_n/t10 of the table, t_n' = t10 (t_n/t10)^s: 1 = the table as measured, > 1 a wider product around t10 (this project's handle on the t-family's uncertainty, not a JK convention) (-)"}
       size_effect:
         type: object
         additionalProperties: false
@@ -544,3 +566,41 @@ properties:
         properties:
           size_ratio: {$ref: "#/$defs/study_numbers", default: [2.0, 1.189207115002721]}
           energy_bins: {$ref: "#/$defs/study_integers", default: [8, 16, 32, 64, 128, 256]}
+
+  uncertainty:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: >
+      uncertainty bands and global sensitivity (docs/uncertainty.md): the inputs below are sampled
+      (Sobol quasi-random, Saltelli's scheme) and pushed through the hybrid post-processing and the
+      circuit with the DEM element histories fixed (the DEM never re-runs for a sample). No inputs:
+      no bands (the charts show the deterministic curves only).
+    properties:
+      samples: {type: integer, minimum: 8, maximum: 65536, default: 1024, description: "Sobol base samples N, a power of 2; the model runs N (D + 2) times for D inputs, the bands use 2N of them (-)"}
+      seed: {type: integer, minimum: 0, maximum: 1000000000, default: 1, description: "seed of the scrambled Sobol sequence and of the bootstrap of the confidence intervals (-)"}
+      element_bins: {type: [integer, "null"], minimum: 1, maximum: 100000, default: 64, description: "drawn elements grouped into this many loading bins per window for the samples (one impact and shear product per bin and sample; compression per element); null = every element's own product (exact, ~50 ms per sample for 10⁴ elements); benchmarks/results/uncertainty.csv gives the error"}
+      inputs:
+        type: object
+        default: {}
+        maxProperties: 40
+        description: >
+          uncertain inputs by config key: cave.shear_efficiency_xi, ore.a_pct, ore.b_t_per_kwh,
+          ore.a_times_b (A·b, then A = A·b / b; not with ore.a_pct), ore.t_family.scale,
+          ore.hardin.strength_pa, ore.hardin.n_b, primary_psd.x50_m, primary_psd.n (Rosin–Rammler) or
+          primary_psd.b (Swebrec), cave.air_gap_m, mine.bulk_porosity, circuit.<device>.d50c_m
+          (screen, grizzly), circuit.<device>.k1_m / k2_m / t10_pct (crusher)
+        additionalProperties: {$ref: "#/$defs/uncertain_input"}
+      correlations:
+        type: array
+        default: []
+        maxItems: 20
+        description: "Gaussian-copula correlations between pairs of inputs (e.g. A and b of a drop-weight fit, strongly negative); the sensitivity indices are then those of the Cholesky-ordered independent parts (docs/uncertainty.md)"
+        items:
+          type: object
+          additionalProperties: false
+          required: [inputs, coefficient]
+          properties:
+            inputs: {type: array, minItems: 2, maxItems: 2, items: {type: string, maxLength: 80}, description: "the two input keys"}
+            coefficient: {type: number, minimum: -1, maximum: 1, description: "correlation coefficient of their normal scores (-)"}
+      confidence_level: {type: number, exclusiveMinimum: 0.5, exclusiveMaximum: 1, default: 0.95, description: "level of the bootstrap confidence intervals of the Sobol indices (-)"}

@@ -1,9 +1,10 @@
 """Fig.-7-like chart (primary → drawpoint windows → each device → SAG feed) and the per-window summary."""
 
-from cavefrag.cave_plots import cave_to_mill_dem_chart
+from cavefrag.cave_plots import Bands, cave_to_mill_dem_chart
 from cavefrag.comminution import psd
 from cavefrag.hybrid.measured import read_measured_psd
 from cavefrag.logsetup import log_to
+from cavefrag.studies.uncertainty import band_label, read_bands
 from cavefrag.tables import read_psd_csv, write_json
 
 log = log_to(snakemake.log[0])
@@ -29,16 +30,21 @@ summary = {
 last = windows[-1]
 summary["sag_feed"] = {"window": last, **summary["windows"][last][stages[-1]]}
 write_json(snakemake.output.summary, summary)
+circuit = stages[stages.index("drawpoint") + 1 :]
+keys = [(windows[0], "primary")] + [(w, "drawpoint") for w in windows] + [(last, stage) for stage in circuit]
 chain = [("primary", psd.passing(primary))]
 chain += [(f"drawpoint {w}", psd.passing(psds[w, "drawpoint"])) for w in windows]
-chain += [
-    (f"{stage.replace('_', ' ')} {last}", psd.passing(psds[last, stage]))
-    for stage in stages[stages.index("drawpoint") + 1 :]
-]
+chain += [(f"{stage.replace('_', ' ')} {last}", psd.passing(psds[last, stage])) for stage in circuit]
+bands = None
+if snakemake.input.get("bands"):
+    sampled = read_bands(snakemake.input.bands, grid.upper_m)
+    bands = Bands([sampled[key] for key in keys], band_label(snakemake.params.band_samples))
 measured = None
 if snakemake.input.measured_sag_feed:
     data = read_measured_psd(snakemake.input.measured_sag_feed)
     measured = (data.sizes_m, data.passing)
 title = f"{snakemake.params.description} ({snakemake.params.loading} cave loading)"
-cave_to_mill_dem_chart(grid.upper_m, chain, snakemake.output.chart, measured_sag_feed=measured, title=title)
+cave_to_mill_dem_chart(
+    grid.upper_m, chain, snakemake.output.chart, measured_sag_feed=measured, bands=bands, title=title
+)
 log.info("charted %d stages; SAG feed %s: %s", len(chain), last, summary["sag_feed"])

@@ -1,9 +1,10 @@
 """Fig.-6-like chart: primary PSD, each window's drawpoint PSD, measured sieving and the ξ = 1 curves."""
 
-from cavefrag.cave_plots import drawpoint_vs_time_chart
+from cavefrag.cave_plots import Bands, drawpoint_vs_time_chart
 from cavefrag.comminution import psd
 from cavefrag.hybrid.measured import read_measured_psd
 from cavefrag.logsetup import log_to
+from cavefrag.studies.uncertainty import band_label, read_bands
 from cavefrag.tables import read_psd_csv
 
 log = log_to(snakemake.log[0])
@@ -21,6 +22,12 @@ measured = []
 for label, path in zip(snakemake.params.measured_windows, snakemake.input.measured, strict=True):
     data = read_measured_psd(path)
     measured.append((f"{'synthetic ' if data.synthetic else ''}measured {label}", data.sizes_m, data.passing))
+bands = None
+if snakemake.input.get("bands"):
+    sampled = read_bands(snakemake.input.bands, grid.upper_m)
+    bands = Bands(
+        [sampled[label, "drawpoint"] for label in labels], band_label(snakemake.params.band_samples)
+    )
 drawpoint_vs_time_chart(
     grid.upper_m,
     psd.passing(primary),
@@ -28,6 +35,7 @@ drawpoint_vs_time_chart(
     snakemake.output.chart,
     measured=measured,
     contrast=contrast,
+    bands=bands,
     title=f"{snakemake.params.description}: drawpoint PSD vs draw time",
 )
 log.info("charted %d windows, %d measured sets", len(windows), len(measured))

@@ -1,0 +1,373 @@
+"""Propagation of sampled inputs through the hybrid cave stages and the circuit, DEM histories fixed.
+
+One DEM draw serves every sample, as one shear run serves every ξ: each drawn element keeps its own
+loading (fall height, ∫σdΓ, maximum σ_oct) and mass, and a sample changes only what the hybrid
+post-processing and the circuit make of it (paper §4: eq. 5 impact g·H, eq. 6 shear ξσΓ/ρ_bulk,
+Hardin 1985 compression, the circuit's devices). Everything is vectorised over samples: a chunk of
+samples is one array axis through the same model functions the deterministic workflow calls.
+
+Element bins (``uncertainty.element_bins``): the elements are grouped once into bins of similar
+impact and shear loading (:func:`cavefrag.hybrid.products.loading_bins`, at the config's nominal
+material); every (window, bin) pair shares one impact and one shear product per sample, at the pair's
+mass-weighted mean fall height and shear work (exact for a sample's ξ, ρ_bulk and air gap, which
+scale every element alike). Compression is linear in its weight w, so each element's own w (its
+Hardin B_r on the pair's shear product) is averaged, as in
+:func:`cavefrag.hybrid.windows.window_products`. ``None``: every element is its own pair, and a sample
+at the config's values reproduces the deterministic workflow to round-off.
+"""
+
+from __future__ import annotations
+
+import copy
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from cavefrag.comminution import psd
+from cavefrag.comminution.breakage import OreBreakage, impact_breakage
+from cavefrag.comminution.circuit import build_flowsheet, run_flowsheet
+from cavefrag.comminution.compression import (
+    HardinParameters,
+    fractal_limit,
+    predicted_relative_breakage,
+    shift_weight,
+)
+from cavefrag.comminution.energy import (
+    bulk_density,
+    impact_specific_energy,
+    shear_energy_density,
+    specific_from_density,
+)
+from cavefrag.config_checks import PRIMARY_STAGE, SAG_FEED_STAGE, void_ratio_from_porosity
+from cavefrag.hybrid.products import CAVE_STAGES, CaveMaterial, ElementEnergies, ElementLoading, loading_bins
+from cavefrag.studies.uncertain_inputs import A_TIMES_B_KEY, XI_KEY, InputSamples
+
+MASS_TOLERANCE = 1e-12
+"""Largest |Σ retained − 1| of any sampled PSD (mass conservation per sample, window and stage)."""
+STATISTICS = ("p50_m", "p80_m", "percent_below_1mm", "percent_oversize")
+"""Statistics of every sampled PSD: P50, P80 (m), % finer than 1 mm, % above ``cave.oversize_m``."""
+CHUNK_VALUES = 3_000_000
+"""Largest (samples × pairs × classes) or (samples × elements) array of one chunk of samples."""
+PRIMARY_KEYS = ("primary_psd.x50_m", "primary_psd.n", "primary_psd.b")
+
+
+@dataclass(frozen=True)
+class DrawnElements:
+    """What the samples share: every drawn element's loading, mass and reporting window."""
+
+    loading: ElementLoading
+    masses_kg: NDArray[np.float64]
+    window: NDArray[np.int64]
+    window_labels: tuple[str, ...]
+
+    @classmethod
+    def nominal(cls, loading: ElementLoading, window_labels: Sequence[str]) -> DrawnElements:
+        """The nominal quick look: the one nominal path in every window (unit mass each)."""
+        n = len(window_labels)
+        repeated = ElementLoading(**{k: np.repeat(v, n) for k, v in loading.__dict__.items()})
+        return cls(repeated, np.ones(n), np.arange(n), tuple(window_labels))
+
+
+@dataclass(frozen=True)
+class LoadingPairs:
+    """The elements grouped into (window, bin) pairs, fixed for every sample.
+
+    ``member``: each element's pair; ``fall_height_m``/``shear_work_pa``: the pair's mass-weighted mean
+    fall height and ∫σdΓ (eq. 6 at ξ = 1, J/m³), clipped into the pair's range so equal loadings give
+    that loading exactly; ``weight``: the pair's share of its window's mass.
+    """
+
+    member: NDArray[np.int64]
+    window: NDArray[np.int64]
+    weight: NDArray[np.float64]
+    fall_height_m: NDArray[np.float64]
+    shear_work_pa: NDArray[np.float64]
+    order: NDArray[np.int64]
+    starts: NDArray[np.int64]
+    element_share: NDArray[np.float64]
+    exact: bool
+
+    @property
+    def count(self) -> int:
+        return int(self.window.size)
+
+    def mean(self, values: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Mass-weighted mean per pair of per-element ``values`` (..., elements), clipped into the
+        pair's range (equal values give that value)."""
+        if self.exact:
+            return values
+        ordered = values[..., self.order]
+        low = np.minimum.reduceat(ordered, self.starts, axis=-1)
+        high = np.maximum.reduceat(ordered, self.starts, axis=-1)
+        total = np.add.reduceat(ordered * self.element_share[self.order], self.starts, axis=-1)
+        return np.clip(total, low, high)
+
+
+def loading_pairs(elements: DrawnElements, material: CaveMaterial, element_bins: int | None) -> LoadingPairs:
+    """Group the elements into (window, bin) pairs (``None``: one pair per element)."""
+    loading, masses = elements.loading, elements.masses_kg
+    n_windows = len(elements.window_labels)
+    window_mass = np.bincount(elements.window, weights=masses, minlength=n_windows)
+    if np.any(window_mass <= 0.0):
+        empty = [elements.window_labels[k] for k in np.flatnonzero(window_mass <= 0.0)]
+        raise ValueError(f"no drawn mass in the reporting windows {empty}")
+    work = np.asarray(shear_energy_density(1.0, loading.normal_stress_pa, loading.shear_strain), dtype=float)
+    if element_bins is None:
+        member = np.arange(masses.size)
+    else:
+        energies = ElementEnergies.of(loading, material)
+        bins = loading_bins(energies.coordinates(material.ore), masses, element_bins)
+        member = np.unique(elements.window * (int(bins.max()) + 1) + bins, return_inverse=True)[1].ravel()
+    n_pairs = int(member.max()) + 1
+    pair_window = np.zeros(n_pairs, dtype=np.int64)
+    pair_window[member] = elements.window
+    pair_mass = np.bincount(member, weights=masses, minlength=n_pairs)
+    order = np.argsort(member, kind="stable")
+    starts = np.flatnonzero(np.r_[True, np.diff(member[order]) != 0])
+    share = np.divide(masses, pair_mass[member], out=np.zeros_like(masses), where=pair_mass[member] > 0.0)
+    pairs = LoadingPairs(
+        member=member,
+        window=pair_window,
+        weight=pair_mass / window_mass[pair_window],
+        fall_height_m=np.asarray(loading.fall_height_m, float),
+        shear_work_pa=work,
+        order=order,
+        starts=starts,
+        element_share=share,
+        exact=element_bins is None,
+    )
+    if pairs.exact:
+        return pairs
+    return LoadingPairs(
+        **{
+            **pairs.__dict__,
+            "fall_height_m": pairs.mean(pairs.fall_height_m),
+            "shear_work_pa": pairs.mean(work),
+        }
+    )
+
+
+@dataclass(frozen=True)
+class SampledModel:
+    """The mine's nominal model and which of its values the samples replace."""
+
+    grid: psd.SizeGrid
+    config: Mapping[str, Any]
+    xi: float
+    elements: DrawnElements
+    pairs: LoadingPairs
+    stage_names: tuple[str, ...]
+
+    @classmethod
+    def build(
+        cls,
+        grid: psd.SizeGrid,
+        config: Mapping[str, Any],
+        xi: float,
+        elements: DrawnElements,
+        element_bins: int | None,
+    ) -> SampledModel:
+        material = CaveMaterial.from_config(config, xi=xi)
+        pairs = loading_pairs(elements, material, element_bins)
+        circuit = [device["name"] for device in config["circuit"]["devices"]]
+        return cls(grid, config, xi, elements, pairs, (PRIMARY_STAGE, *CAVE_STAGES, *circuit, SAG_FEED_STAGE))
+
+    def run(self, values: Mapping[str, NDArray[np.float64]]) -> NDArray[np.float64]:
+        """PSDs (samples, windows, stages, n) for sampled ``values`` {input key: (samples,)}; the
+        stages are :attr:`stage_names` (primary, cave stages, every circuit device, SAG feed)."""
+        count = len(next(iter(values.values())))
+        cfg = self.config
+        ore_values = _ore_values(cfg, values)
+        ore = OreBreakage.from_config(cfg["ore"])
+        ore_pairs = ore.with_values(**{k: v[:, None] for k, v in ore_values.items()}) if ore_values else ore
+        ore_rows = ore.with_values(**ore_values) if ore_values else ore
+        primary = _primary(self.grid, cfg["primary_psd"], values, count)
+        porosity = values.get("mine.bulk_porosity")
+        rho = bulk_density(
+            cfg["mine"]["rock_density_kg_m3"], cfg["mine"]["bulk_porosity"] if porosity is None else porosity
+        )
+        xi = values.get(XI_KEY, np.full(count, self.xi))
+        pairs = self.pairs
+        if "cave.air_gap_m" in values:
+            heights = np.broadcast_to(values["cave.air_gap_m"][:, None], (count, pairs.count))
+        else:
+            heights = np.broadcast_to(pairs.fall_height_m, (count, pairs.count))
+        one_height = bool(np.all(heights == heights[:, :1]))
+        impact_energy = impact_specific_energy(heights[:, :1] if one_height else heights)
+        feed = primary[:, None, :]
+        impact = impact_breakage(self.grid, feed, impact_energy, ore_pairs)
+        shear_energy = specific_from_density(
+            xi[:, None] * pairs.shear_work_pa, np.asarray(rho).reshape(-1, 1)
+        )
+        shear = impact_breakage(
+            self.grid, np.broadcast_to(impact, (count, pairs.count, self.grid.n)), shear_energy, ore_pairs
+        )
+        relative = self._relative_breakage(values, porosity, count)
+        ultimate, b_p0, span = fractal_limit(self.grid, shear, cfg["ore"]["hardin"]["fractal_dimension"])
+        w = pairs.mean(shift_weight(relative, b_p0[:, pairs.member], span[:, pairs.member]))
+        compressed = (1.0 - w[..., None]) * shear + w[..., None] * ultimate
+        n_windows = len(self.elements.window_labels)
+        blend = np.zeros((pairs.count, n_windows))
+        blend[np.arange(pairs.count), pairs.window] = pairs.weight
+        out = np.empty((count, n_windows, len(self.stage_names), self.grid.n))
+        out[:, :, 0] = primary[:, None]
+        out[:, :, 1] = impact[:, :1] if one_height else np.einsum("spn,pw->swn", impact, blend)
+        out[:, :, 2] = np.einsum("spn,pw->swn", shear, blend)
+        out[:, :, 3] = np.einsum("spn,pw->swn", compressed, blend)
+        devices = build_flowsheet(_device_specs(cfg["circuit"]["devices"], values), ore_rows)
+        for k in range(n_windows):
+            products = run_flowsheet(self.grid, out[:, k, 3], devices)
+            for j, (_, product) in enumerate(products, start=4):
+                out[:, k, j] = product
+            out[:, k, -1] = products[-1][1]
+        error = np.abs(out.sum(axis=-1) - 1.0).max(initial=0.0)
+        if not error <= MASS_TOLERANCE:
+            raise ValueError(f"a sampled PSD loses mass (|Σ − 1| = {error:.3g})")
+        return out
+
+    def _relative_breakage(
+        self, values: Mapping[str, NDArray[np.float64]], porosity: NDArray[np.float64] | None, count: int
+    ) -> NDArray[np.float64]:
+        """Hardin's (1985) B_r of every element, (samples, elements) or (1, elements) when no sampled
+        value changes it."""
+        hardin_cfg = self.config["ore"]["hardin"]
+        params = {
+            name: values[f"ore.hardin.{name}"][:, None]
+            for name in ("strength_pa", "n_b")
+            if f"ore.hardin.{name}" in values
+        }
+        hardin = HardinParameters.from_config({**hardin_cfg, **params})
+        loading = self.elements.loading
+        void = loading.void_ratio if porosity is None else void_ratio_from_porosity(porosity)[:, None]
+        relative = predicted_relative_breakage(loading.octahedral_stress_pa, void, hardin)
+        return np.broadcast_to(
+            relative, (count if relative.ndim == 2 else 1, loading.octahedral_stress_pa.size)
+        )
+
+
+def _ore_values(
+    cfg: Mapping[str, Any], values: Mapping[str, NDArray[np.float64]]
+) -> dict[str, NDArray[np.float64]]:
+    """The sampled ore values as keywords of :meth:`OreBreakage.with_values` (A = A·b / b)."""
+    out = {}
+    b = values.get("ore.b_t_per_kwh")
+    if b is not None:
+        out["b_t_per_kwh"] = b
+    if A_TIMES_B_KEY in values:
+        out["a_pct"] = values[A_TIMES_B_KEY] / (cfg["ore"]["b_t_per_kwh"] if b is None else b)
+    elif "ore.a_pct" in values:
+        out["a_pct"] = values["ore.a_pct"]
+    if "ore.t_family.scale" in values:
+        out["t_family_scale"] = values["ore.t_family.scale"]
+    return out
+
+
+def _primary(
+    grid: psd.SizeGrid, primary_cfg: Mapping[str, Any], values: Mapping[str, NDArray[np.float64]], count: int
+) -> NDArray[np.float64]:
+    """The primary PSD of every sample (samples, n): the config's, or rebuilt from sampled x50/n/b."""
+    sampled = {key.split(".")[1]: values[key] for key in PRIMARY_KEYS if key in values}
+    if not sampled:
+        return np.broadcast_to(psd.primary_from_config(primary_cfg, grid), (count, grid.n))
+    rows = [
+        psd.primary_from_config({**primary_cfg, **{k: float(v[i]) for k, v in sampled.items()}}, grid)
+        for i in range(count)
+    ]
+    return np.array(rows)
+
+
+def _device_specs(
+    devices: Sequence[Mapping[str, Any]], values: Mapping[str, NDArray[np.float64]]
+) -> list[dict[str, Any]]:
+    """The circuit's device list with sampled values (arrays over samples) in place."""
+    specs = copy.deepcopy(list(devices))
+
+    def fill(items: list[dict[str, Any]]) -> None:
+        for spec in items:
+            for key in list(spec):
+                sampled = values.get(f"circuit.{spec['name']}.{key}")
+                if sampled is not None:
+                    spec[key] = sampled
+            fill(spec.get("oversize", []))
+
+    fill(specs)
+    return specs
+
+
+def statistics(grid: psd.SizeGrid, retained: NDArray[np.float64], oversize_m: float) -> NDArray[np.float64]:
+    """:data:`STATISTICS` of every PSD of ``retained`` (..., n) → (..., 4) (m, m, %, %)."""
+    return np.stack(
+        [
+            psd.sizes_at_passing(grid, retained, 0.5),
+            psd.sizes_at_passing(grid, retained, 0.8),
+            100.0 * psd.passing_at_size(grid, retained, 1e-3),
+            100.0 * (1.0 - psd.passing_at_size(grid, retained, oversize_m)),
+        ],
+        axis=-1,
+    )
+
+
+@dataclass(frozen=True)
+class Propagated:
+    """Every sample's statistics (rows, windows, stages, 4) and the band rows' PSDs
+    (band rows, windows, stages, n), with the deterministic (config) PSDs (windows, stages, n)."""
+
+    stage_names: tuple[str, ...]
+    window_labels: tuple[str, ...]
+    statistics: NDArray[np.float64]
+    band_passing: NDArray[np.float64]
+    deterministic_passing: NDArray[np.float64]
+    deterministic_statistics: NDArray[np.float64]
+
+
+def propagate(
+    model: SampledModel,
+    samples: InputSamples,
+    oversize_m: float,
+    progress: Callable[[int, int], None] | None = None,
+) -> Propagated:
+    """Run every sample row through ``model`` in chunks; keep statistics of all rows and the PSDs of
+    the band rows (as cumulative passing)."""
+    rows = samples.values.shape[0]
+    per_sample = max(model.pairs.count * model.grid.n, model.elements.masses_kg.size)
+    chunk = int(max(1, min(1024, CHUNK_VALUES // per_sample)))
+    is_band = np.zeros(rows, dtype=bool)
+    is_band[samples.band_rows] = True
+    stats_out = None
+    band_out = []
+    for start in range(0, rows, chunk):
+        stop = min(rows, start + chunk)
+        values = {key: samples.values[start:stop, k] for k, key in enumerate(samples.keys)}
+        psds = model.run(values)
+        chunk_stats = statistics(model.grid, psds, oversize_m)
+        if stats_out is None:
+            stats_out = np.empty((rows, *chunk_stats.shape[1:]))
+        stats_out[start:stop] = chunk_stats
+        band_out.append(psd.passing(psds[is_band[start:stop]]))
+        if progress is not None:
+            progress(stop, rows)
+    nominal = model.run({XI_KEY: np.array([model.xi])})[0]
+    return Propagated(
+        model.stage_names,
+        model.elements.window_labels,
+        stats_out,
+        np.concatenate(band_out),
+        psd.passing(nominal),
+        statistics(model.grid, nominal, oversize_m),
+    )
+
+
+__all__ = [
+    "MASS_TOLERANCE",
+    "STATISTICS",
+    "DrawnElements",
+    "LoadingPairs",
+    "Propagated",
+    "SampledModel",
+    "loading_pairs",
+    "propagate",
+    "statistics",
+]

@@ -1,0 +1,39 @@
+# How far to trust a forecast: sampled inputs through the hybrid stages and the circuit, with the
+# DEM element histories fixed (no LIGGGHTS rule re-runs for a sample); bands and Sobol indices.
+
+
+if UNCERTAIN:
+
+    rule uncertainty:
+        input:
+            unpack(uncertainty_inputs),
+            deterministic=[psd_csv(stage, w) for w in WINDOWS for stage in [*CAVE_STAGES, *CIRCUIT_STAGES]],
+        output:
+            bands=f"{UNCERTAINTY_DIR}/bands.csv",
+            statistics=f"{UNCERTAINTY_DIR}/statistics.csv",
+            sensitivity=f"{UNCERTAINTY_DIR}/sensitivity.csv",
+            summary=f"{UNCERTAINTY_DIR}/summary.json",
+            chart=report(
+                f"{RESULTS}/charts/sensitivity.png",
+                caption="../report/sensitivity.rst",
+                category="How far to trust it",
+            ),
+        params:
+            **HYBRID_PARAMS,
+            cave_extra={k: config["cave"][k] for k in ("loading", "oversize_m")},
+            primary_psd=config["primary_psd"],
+            size_classes=config["size_classes"],
+            circuit=config["circuit"],
+            uncertainty=UNCERTAINTY,
+            windows=WINDOWS,
+            deterministic_stages=[*CAVE_STAGES, *CIRCUIT_STAGES],
+            description=config["mine"].get("description", MINE),
+        log:
+            f"{LOGS}/uncertainty.log",
+        benchmark:
+            f"{RESULTS}/benchmarks/uncertainty.tsv"
+        threads: 1
+        conda:
+            "../envs/cavefrag.yaml"
+        script:
+            "../scripts/uncertainty.py"

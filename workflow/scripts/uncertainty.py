@@ -1,0 +1,96 @@
+"""Uncertainty bands and Sobol sensitivity of the forecasts, the DEM element histories fixed."""
+
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+
+from cavefrag.cave_plots import sensitivity_chart
+from cavefrag.comminution import psd
+from cavefrag.logsetup import log_to
+from cavefrag.studies.propagation import propagate
+from cavefrag.studies.uncertainty import (
+    SENSITIVITY_OUTPUTS,
+    UncertaintyStudy,
+    band_table,
+    dominant_inputs,
+    sensitivity_table,
+    statistics_table,
+    summary_record,
+)
+from cavefrag.tables import read_psd_csv, write_dataframe_csv, write_json
+
+log = log_to(snakemake.log[0])
+params, given = snakemake.params, snakemake.input
+cfg = {
+    "mine": params.mine,
+    "ore": params.ore,
+    "cave": {**params.cave, **params.cave_extra},
+    "primary_psd": params.primary_psd,
+    "size_classes": params.size_classes,
+    "circuit": params.circuit,
+    "uncertainty": params.uncertainty,
+}
+
+
+def read_json(name):
+    return json.loads(Path(given[name]).read_text()) if given.get(name) else None
+
+
+started = time.perf_counter()
+study = UncertaintyStudy.prepare(
+    cfg,
+    params.windows,
+    histories=given.get("histories"),
+    draw_log=given.get("draw_log"),
+    xi_b=read_json("xi_b"),
+    backanalysis=read_json("xi_backanalysis"),
+)
+for item in study.inputs:
+    log.info("uncertain %s: %s (config value %g)", item.key, item.distribution.describe(), item.nominal)
+samples = study.sample()
+section = cfg["uncertainty"]
+log.info(
+    "%d inputs, %d Sobol base samples: %d model runs over %d drawn elements in %d loading pairs",
+    len(study.inputs),
+    section["samples"],
+    samples.values.shape[0],
+    study.model.elements.masses_kg.size,
+    study.model.pairs.count,
+)
+
+
+def progress(done, total):
+    if done == total or done * 10 // total != (done - 1) * 10 // total:
+        log.info("samples %d / %d (%.0f s)", done, total, time.perf_counter() - started)
+
+
+result = propagate(study.model, samples, cfg["cave"]["oversize_m"], progress=progress)
+sensitivity = sensitivity_table(samples, result, study.inputs, section["confidence_level"], section["seed"])
+seconds = time.perf_counter() - started
+n_windows = len(params.windows)
+deterministic = np.array([psd.passing(read_psd_csv(path)[1]) for path in given.deterministic])
+deterministic = deterministic.reshape(n_windows, -1, deterministic.shape[-1])
+write_dataframe_csv(snakemake.output.bands, band_table(study.model.grid, result))
+write_dataframe_csv(snakemake.output.statistics, statistics_table(result, samples.band_rows))
+write_dataframe_csv(snakemake.output.sensitivity, sensitivity)
+summary = summary_record(
+    result, samples, study.inputs, sensitivity, deterministic, params.deterministic_stages, seconds, section
+)
+summary["xi"] = study.xi_record
+write_json(snakemake.output.summary, summary)
+sensitivity_chart(
+    sensitivity,
+    snakemake.output.chart,
+    title=f"{params.description}: Sobol indices ({section['samples']} base samples)",
+)
+for stage, statistic in SENSITIVITY_OUTPUTS:
+    top = dominant_inputs(sensitivity, stage, statistic)
+    log.info(
+        "%s %s dominated by %s",
+        stage,
+        statistic,
+        ", ".join(f"{r.input} ST {r.ST:.3f} ± {r.ST_conf:.3f}" for r in top.itertuples()),
+    )
+log.info("uncertainty done in %.1f s: %s", seconds, summary["headline"])
