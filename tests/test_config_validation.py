@@ -184,6 +184,10 @@ def test_table_psd_above_top_sieve_is_rejected(base):
 def test_table_psd_at_top_sieve_is_accepted(base):
     cfg = copy.deepcopy(base)
     cfg["primary_psd"] = {"model": "table", "size_m": [5.0, 1.0, 0.1], "retained": [0.2, 0.5, 0.3]}
+    # the base mine's uncertain x50 and n have no meaning for a table: refused until dropped (null)
+    with pytest.raises(ConfigError, match=r"uncertainty.inputs.primary_psd.(n|x50_m).*set it to null"):
+        validate_config(cfg)
+    cfg["uncertainty"]["inputs"].update({"primary_psd.x50_m": None, "primary_psd.n": None})
     assert validate_config(cfg)["primary_psd"]["size_m"][0] == 5.0
 
 
@@ -318,8 +322,14 @@ def test_top_level_list_is_rejected(tmp_path):
 
 
 def test_several_files_merge_like_snakemake(tmp_path):
+    dropped = ", ".join(
+        f"circuit.{key}: null"
+        for key in ("grizzly.d50c_m", *(f"gyratory.{k}" for k in ("k1_m", "k2_m", "t10_pct")))
+    )
     overlay = _write(
-        tmp_path, "mine: {name: overlay}\nore: {a_pct: 70.0}\ncircuit: {devices: [{type: bin, name: b}]}\n"
+        tmp_path,
+        "mine: {name: overlay}\nore: {a_pct: 70.0}\ncircuit: {devices: [{type: bin, name: b}]}\n"
+        f"uncertainty: {{inputs: {{{dropped}}}}}\n",  # the base's inputs on devices this circuit lacks
     )
     cfg = load_config(BASE, overlay)
     assert cfg["mine"]["name"] == "overlay" and cfg["mine"]["rock_density_kg_m3"] == 2700.0  # recursive

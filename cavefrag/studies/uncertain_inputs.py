@@ -351,9 +351,15 @@ def resolve_inputs(
     allowed = allowed_keys(config)
     derived = xi_derived or {kind: {"mean": 0.5, "sd": 0.0} for kind in DERIVED_XI}
     out = []
-    for key, spec in section["inputs"].items():
+    _check_models(config, active_inputs(config))
+    for key, spec in active_inputs(config).items():
         if key not in allowed:
             where = key_value(f"uncertainty.inputs.{key}", spec)
+            device = key.split(".")[1] if key.startswith("circuit.") and key.count(".") == 2 else None
+            if device is not None and device not in devices_by_name(config["circuit"]["devices"]):
+                raise ValueError(
+                    f"{where}: circuit.devices has no device {device!r}; set this input to null to drop it"
+                )
             raise ValueError(f"{where}: unknown input; allowed: {', '.join(allowed)}")
         nominal = nominal_value(config, key)
         if key == XI_KEY and nominal is None:
@@ -364,7 +370,6 @@ def resolve_inputs(
         dist = _within_range(key, dist, limits)
         label = FIXED_INPUTS.get(key) or _device_label(key)
         out.append(UncertainInput(key, label, limits, math.nan if nominal is None else nominal, dist))
-    _check_combinations(config, out)
     return out
 
 
@@ -416,28 +421,34 @@ def _device_label(key: str) -> str:
     return f"{device} {unit}"
 
 
-def _check_combinations(config: Mapping[str, Any], inputs: Sequence[UncertainInput]) -> None:
-    """What a range per key cannot say: model choices that fit (orderings across keys are checked on
-    the samples themselves, :func:`check_samples`)."""
-    by_key = {item.key: item for item in inputs}
+def active_inputs(config: Mapping[str, Any]) -> dict[str, Mapping[str, Any]]:
+    """The uncertain inputs of the config (an input set to null by an overlay is not uncertain)."""
+    return {key: spec for key, spec in config["uncertainty"]["inputs"].items() if spec is not None}
 
-    def named(key: str) -> str:
-        return key_value(f"uncertainty.inputs.{key}", by_key[key].distribution.describe())
 
-    if A_TIMES_B_KEY in by_key and "ore.a_pct" in by_key:
-        raise ValueError(f"{named(A_TIMES_B_KEY)}: give A·b or A (ore.a_pct), not both")
+def _check_models(config: Mapping[str, Any], inputs: Mapping[str, Mapping[str, Any]]) -> None:
+    """Inputs that need a model choice the config does not make (checked before their values)."""
     model = config["primary_psd"]["model"]
-    needs = {"primary_psd.n": ("rosin_rammler",), "primary_psd.b": ("swebrec",)}
-    needs["primary_psd.x50_m"] = ("rosin_rammler", "swebrec")
+    needs = {
+        "primary_psd.n": ("rosin_rammler",),
+        "primary_psd.b": ("swebrec",),
+        "primary_psd.x50_m": ("rosin_rammler", "swebrec"),
+    }
     for key, models in needs.items():
-        if key in by_key and model not in models:
+        if key in inputs and model not in models:
             raise ValueError(
-                f"{named(key)}: primary_psd.model is {model!r}, this input needs {' or '.join(models)}"
+                f"{key_value(f'uncertainty.inputs.{key}', inputs[key])}: primary_psd.model is {model!r}, this "
+                f"input needs {' or '.join(models)}; set it to null to drop it"
             )
-    if "cave.air_gap_m" in by_key and config["cave"].get("air_gap_table"):
+    if "cave.air_gap_m" in inputs and config["cave"].get("air_gap_table"):
         raise ValueError(
-            f"{named('cave.air_gap_m')}: cave.air_gap_table replaces air_gap_m; "
-            "an uncertain air gap needs a constant one"
+            f"{key_value('uncertainty.inputs.cave.air_gap_m', inputs['cave.air_gap_m'])}: cave.air_gap_table "
+            "replaces air_gap_m; an uncertain air gap needs a constant one (or set this input to null)"
+        )
+    if A_TIMES_B_KEY in inputs and "ore.a_pct" in inputs:
+        raise ValueError(
+            f"{key_value(f'uncertainty.inputs.{A_TIMES_B_KEY}', inputs[A_TIMES_B_KEY])}: give A·b or A "
+            "(ore.a_pct), not both"
         )
 
 
@@ -485,7 +496,7 @@ def check_uncertainty(config: Mapping[str, Any]) -> None:
         check_samples(
             config, sample_inputs(inputs, correlation_matrix(config, inputs), base, section["seed"])
         )
-    spec = section["inputs"].get(XI_KEY, {})
+    spec = active_inputs(config).get(XI_KEY, {})
     if spec.get("distribution") == "from_backanalysis":
         measured = config["measured"]
         if config["cave"]["loading"] != "dem" or not (measured["drawpoint"] or measured.get("synthetic")):
@@ -543,6 +554,7 @@ __all__ = [
     "InputSamples",
     "Range",
     "UncertainInput",
+    "active_inputs",
     "allowed_keys",
     "check_samples",
     "check_uncertainty",

@@ -81,7 +81,7 @@ def test_default_mine_spec_is_valid_and_resolves(base):
         ),
         (
             {"circuit.no_such_crusher.k1_m": {"distribution": "uniform", "low": 0.1, "high": 0.2}},
-            ["circuit.no_such_crusher.k1_m", "unknown input"],
+            ["circuit.no_such_crusher.k1_m", "no device 'no_such_crusher'"],
         ),
         (
             {"circuit.conveyors.k1_m": {"distribution": "uniform", "low": 0.1, "high": 0.2}},

@@ -7,6 +7,7 @@ from cavefrag.hybrid.windows import reporting_windows
 from cavefrag.shear_cell.runs import expected_read_memory_mb
 from cavefrag.shear_cell.setup import ShearCellSetup, dem_params
 from cavefrag.studies.settings import study_settings
+from cavefrag.studies.uncertain_inputs import active_inputs
 
 # The given --configfile(s) re-read strictly (UTF-8, no duplicate keys), validated with the same
 # one-line messages as cavefrag.config.load_config (overlay `base:` chains and --config overrides
@@ -108,7 +109,7 @@ def xi_b_input(wildcards):
 
 # ==== Uncertainty bands and sensitivity (workflow/rules/uncertainty.smk) ==========================
 UNCERTAINTY = config["uncertainty"]
-UNCERTAIN = bool(UNCERTAINTY["inputs"])
+UNCERTAIN = bool(active_inputs(config))
 UNCERTAINTY_DIR = f"{RESULTS}/uncertainty"
 UNCERTAINTY_OUTPUTS = [
     f"{UNCERTAINTY_DIR}/bands.csv",
@@ -117,7 +118,7 @@ UNCERTAINTY_OUTPUTS = [
     f"{UNCERTAINTY_DIR}/summary.json",
     f"{RESULTS}/charts/sensitivity.png",
 ]
-XI_DISTRIBUTION = UNCERTAINTY["inputs"].get("cave.shear_efficiency_xi", {}).get("distribution")
+XI_DISTRIBUTION = active_inputs(config).get("cave.shear_efficiency_xi", {}).get("distribution")
 
 
 def uncertainty_inputs(wildcards):

@@ -44,12 +44,12 @@ $defs:
     maxItems: 12
     items: {type: number, exclusiveMinimum: 0, maximum: 1}
   uncertain_input:
-    type: object
+    type: [object, "null"]
     additionalProperties: false
     required: [distribution]
     description: >
       one uncertain input: its distribution and that distribution's values (in the input key's own
-      unit). uniform (low, high); normal (mean, sd or relative_sd; optional low/high truncation);
+      unit); null = not uncertain (how an overlay drops an input of its base). uniform (low, high); normal (mean, sd or relative_sd; optional low/high truncation);
       lognormal (median, log_sd; optional low/high truncation); triangular (low, mode, high);
       for cave.shear_efficiency_xi also from_backanalysis (normal from the ξ back-analysis's 95 %
       interval) and from_shear_cell (normal from the shear cell's ξ_B and its standard error).

@@ -61,9 +61,14 @@ log.info(
 )
 
 
+logged = [0]
+
+
 def progress(done, total):
-    if done == total or done * 10 // total != (done - 1) * 10 // total:
-        log.info("samples %d / %d (%.0f s)", done, total, time.perf_counter() - started)
+    """Every tenth of the model runs."""
+    if done == total or done * 10 // total > logged[0]:
+        logged[0] = done * 10 // total
+        log.info("model runs %d / %d (%.0f s)", done, total, time.perf_counter() - started)
 
 
 result = propagate(study.model, samples, cfg["cave"]["oversize_m"], progress=progress)
