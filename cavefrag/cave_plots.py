@@ -256,6 +256,7 @@ def drawpoint_vs_time_chart(
     measured: Sequence[tuple[str, ArrayLike, ArrayLike]] = (),
     contrast: Sequence[tuple[str, ArrayLike]] = (),
     bands: Bands | None = None,
+    primary_band: tuple[ArrayLike, ArrayLike] | None = None,
     title: str = "",
 ) -> Path:
     """Paper Fig. 6: drawpoint PSDs per draw window against the primary PSD and measured sieving.
@@ -267,12 +268,18 @@ def drawpoint_vs_time_chart(
     the colour of the window at the same position when there are as many as windows (grey
     otherwise). ``measured`` = ``(label, sizes_m, passing)`` triples at their own sieve sizes,
     plotted as markers, coloured like the window at the same position when the counts match.
-    ``bands``: one (P5, P95) passing pair per window, shaded in the window's colour under its curve.
+    ``bands``: one (P5, P95) passing pair per window, shaded in the window's colour under its curve;
+    ``primary_band`` the primary's (grey), with them.
     """
     sizes = _sizes("sizes_m", sizes_m, decreasing=True)
     primary = _passing("primary_passing", primary_passing, sizes.size)
     window_curves = _curves("windows", windows, sizes.size, allow_empty=False)
     band_pairs = _bands(bands, len(window_curves), sizes.size)
+    if primary_band is not None and bands is None:
+        raise ValueError("primary_band needs bands (their legend text)")
+    primary_pair = _bands(
+        Bands([primary_band], "primary") if primary_band is not None else None, 1, sizes.size
+    )
     contrast_curves = _curves("contrast", contrast, sizes.size, allow_empty=True)
     measured_sets = []
     for k, item in enumerate(measured):
@@ -290,7 +297,7 @@ def drawpoint_vs_time_chart(
     colours = [f"C{k % 10}" for k in range(len(window_curves))]
     size_mm = sizes * MM_PER_M
     fig, ax = _psd_axes(title or "Drawpoint PSD against time drawn")
-    _shade(ax, size_mm, band_pairs, colours, bands)
+    _shade(ax, size_mm, [*band_pairs, *primary_pair], [*colours, "grey"], bands)
     ax.plot(size_mm, 100.0 * primary, color="black", lw=2, label="primary")
     for (label, values), colour in zip(window_curves, colours, strict=True):
         ax.plot(size_mm, 100.0 * values, color=colour, lw=1.8, label=label)

@@ -15,10 +15,12 @@ from matplotlib.colors import LogNorm, to_rgba
 
 from cavefrag import cave_plots
 from cavefrag.cave_plots import (
+    Bands,
     cave_to_mill_dem_chart,
     drawpoint_vs_time_chart,
     section_figsize,
     sector_section_chart,
+    sensitivity_chart,
     xi_backanalysis_chart,
 )
 from cavefrag.comminution import psd
@@ -26,6 +28,8 @@ from cavefrag.hybrid.backanalysis import fit_xi, predicted_passing_at, synthetic
 
 PSD_PIXELS = (825, 1200)  # (8.0 x 5.5 in) at 150 dpi
 XI_PIXELS = (750, 1125)
+
+
 def section_pixels(x, z, radius, outline):
     width, height = section_figsize(x, z, radius, outline)
     return (int(150 * height), int(150 * width))  # matplotlib truncates
@@ -388,3 +392,80 @@ def test_sector_section_chart_refuses_bad_input(tmp_path, slab, change, kwargs, 
             arrays["x"], arrays["z"], arrays["radius"], arrays["values"], tmp_path / "bad.png", **options
         )
     assert not (tmp_path / "bad.png").exists()
+
+
+# -- uncertainty bands and Sobol indices ---------------------------------------------------------------
+
+
+def test_bands_are_shaded_under_their_curves_in_their_colours(tmp_path, psds, keep_figure):
+    grid, passing, _ = psds
+    windows = [(k, passing[k]) for k in ("drawpoint 0–6 mo", "drawpoint 6–12 mo")]
+    pairs = [(np.clip(p - 0.05, 0, 1), np.clip(p + 0.05, 0, 1)) for _, p in windows]
+    primary = (np.clip(passing["primary"] - 0.02, 0, 1), passing["primary"])
+    bands = Bands(pairs, "P5–P95 band (64 samples)")
+    drawpoint_vs_time_chart(
+        grid.upper_m, passing["primary"], windows, tmp_path / "a.png", bands=bands, primary_band=primary
+    )
+    ax = keep_figure[0].axes[0]
+    shaded = ax.collections
+    assert len(shaded) == 3  # two windows and the primary
+    lines = {line.get_label(): line for line in ax.get_lines()}
+    for (label, _), patch in zip(windows, shaded, strict=False):
+        assert to_rgba(patch.get_facecolor()[0])[:3] == to_rgba(lines[label].get_color())[:3]
+        assert patch.get_zorder() <= lines[label].get_zorder()  # the deterministic curve stays on top
+    labels = ax.get_legend_handles_labels()[1]
+    assert labels.count("P5–P95 band (64 samples)") == 1
+    stages = [(k, passing[k]) for k in ("primary", "drawpoint 0–6 mo", "SAG feed")]
+    cave_to_mill_dem_chart(
+        grid.upper_m, stages, tmp_path / "b.png", bands=Bands([None, pairs[0], pairs[1]], "band")
+    )
+    assert len(keep_figure[1].axes[0].collections) == 2
+
+
+@pytest.mark.parametrize(
+    ("pairs", "match"),
+    [
+        ("one", "bands has 1 pairs for 2 curves"),
+        ("reversed", "low passing exceeds the high"),
+        ("nan", "bands\\[0\\] low"),
+    ],
+)
+def test_bad_bands_are_refused(tmp_path, psds, pairs, match):
+    grid, passing, _ = psds
+    windows = [(k, passing[k]) for k in ("drawpoint 0–6 mo", "drawpoint 6–12 mo")]
+    p = passing["drawpoint 0–6 mo"]
+    given = {
+        "one": [(p, p)],
+        "reversed": [(np.clip(p + 0.1, 0, 1), np.clip(p - 0.1, 0, 1)), (p, p)],
+        "nan": [(np.full_like(p, np.nan), p), (p, p)],
+    }[pairs]
+    with pytest.raises(ValueError, match=match):
+        drawpoint_vs_time_chart(
+            grid.upper_m, passing["primary"], windows, tmp_path / "x.png", bands=Bands(given, "b")
+        )
+
+
+def test_sensitivity_chart(tmp_path, keep_figure):
+    import pandas as pd
+
+    rows = [
+        {
+            "window": "06-12mo",
+            "stage": stage,
+            "statistic": stat,
+            "input": f"k{i}",
+            "label": f"input {i} (-)",
+            "S1": s1,
+            "S1_conf": 0.02,
+            "ST": s1 + 0.01,
+            "ST_conf": 0.01,
+        }
+        for stage, stat in (("drawpoint", "p80_m"), ("sag_feed", "p80_m"))
+        for i, s1 in enumerate((0.6, 0.3, 0.05))
+    ]
+    sensitivity_chart(pd.DataFrame(rows), tmp_path / "s.png", title="Sobol")
+    axes = keep_figure[0].axes
+    assert len(axes) == 2 and "Sobol index" in axes[0].get_xlabel()
+    assert [t.get_text() for t in axes[0].get_yticklabels()] == ["input 2 (-)", "input 1 (-)", "input 0 (-)"]
+    with pytest.raises(ValueError, match="empty"):
+        sensitivity_chart(pd.DataFrame(columns=["stage", "statistic"]), tmp_path / "e.png")

@@ -56,3 +56,20 @@ circuit:
     - {type: crusher, name: gyratory, k1_m: 0.15, k2_m: 0.35, k3: 2.3, t10_pct: 8.0}
     - {type: transfer, name: conveyors, drop_height_m: 3.0, count: 5}
     - {type: stockpile, name: stockpile, drop_height_m: 20.0}
+
+uncertainty:          # bands and Sobol indices (docs/uncertainty.md): ILLUSTRATIVE spreads, not measured ones
+  inputs:             # centred on this file's values (ξ: the schema default 0.05, no sieving to back-analyse)
+    cave.shear_efficiency_xi: {distribution: normal, relative_sd: 0.10}
+    ore.a_pct: {distribution: normal, relative_sd: 0.05}
+    ore.b_t_per_kwh: {distribution: normal, relative_sd: 0.10}
+    ore.t_family.scale: {distribution: normal, relative_sd: 0.05}
+    ore.hardin.strength_pa: {distribution: lognormal, log_sd: 0.5}
+    ore.hardin.n_b: {distribution: normal, relative_sd: 0.10}
+    primary_psd.x50_m: {distribution: lognormal, log_sd: 0.15}
+    primary_psd.n: {distribution: normal, relative_sd: 0.10}
+    cave.air_gap_m: {distribution: normal, relative_sd: 0.20}
+    mine.bulk_porosity: {distribution: normal, relative_sd: 0.05}
+    circuit.grizzly.d50c_m: {distribution: normal, relative_sd: 0.05}
+    circuit.gyratory.k1_m: {distribution: normal, relative_sd: 0.05}
+    circuit.gyratory.k2_m: {distribution: normal, relative_sd: 0.05}
+    circuit.gyratory.t10_pct: {distribution: normal, relative_sd: 0.10}

@@ -22,12 +22,13 @@ measured = []
 for label, path in zip(snakemake.params.measured_windows, snakemake.input.measured, strict=True):
     data = read_measured_psd(path)
     measured.append((f"{'synthetic ' if data.synthetic else ''}measured {label}", data.sizes_m, data.passing))
-bands = None
+bands = primary_band = None
 if snakemake.input.get("bands"):
     sampled = read_bands(snakemake.input.bands, grid.upper_m)
     bands = Bands(
         [sampled[label, "drawpoint"] for label in labels], band_label(snakemake.params.band_samples)
     )
+    primary_band = sampled[labels[0], "primary"]
 drawpoint_vs_time_chart(
     grid.upper_m,
     psd.passing(primary),
@@ -36,6 +37,7 @@ drawpoint_vs_time_chart(
     measured=measured,
     contrast=contrast,
     bands=bands,
+    primary_band=primary_band,
     title=f"{snakemake.params.description}: drawpoint PSD vs draw time",
 )
 log.info("charted %d windows, %d measured sets", len(windows), len(measured))
