@@ -7,7 +7,8 @@ The JSON Schema in ``workflow/schemas/config.schema.yaml`` is the one descriptio
 1. every file is read strictly (:mod:`cavefrag.yaml_strict`: UTF-8, no duplicate keys), an
    overlay after the chain of files its ``base:`` key names, and several files are merged in order
    exactly as Snakemake merges several ``--configfile`` (later file wins, mappings merged
-   recursively, lists replaced); the workflow's ``--config`` overrides go on top;
+   recursively, lists replaced, an uncertain input's distribution replaced whole); the workflow's
+   ``--config`` overrides go on top;
 2. the schema, with NaN/±inf refused everywhere (JSON Schema bounds compare false with NaN);
 3. the schema defaults are filled in by ``snakemake.utils.validate`` (as in the workflow) and
    ``cave.nominal.void_ratio`` is derived from ``mine.bulk_porosity`` when it is not given;
@@ -72,8 +73,30 @@ def merge_config_files(paths: Sequence[str | Path]) -> dict[str, Any]:
         raise ConfigError(NO_CONFIGFILE)
     merged: dict[str, Any] = {}
     for path in paths:
-        update_config(merged, _with_bases(Path(path), ()))
+        merge_into(merged, _with_bases(Path(path), ()))
     return merged
+
+
+WHOLE_ENTRIES = (("uncertainty", "inputs"),)
+"""Mappings whose entries a later file replaces whole instead of merging key by key: an uncertain
+input's distribution (a later ``{distribution: uniform, low, high}`` must not keep an earlier
+``relative_sd``)."""
+
+
+def merge_into(merged: dict[str, Any], overlay: Mapping[str, Any]) -> None:
+    """Merge ``overlay`` into ``merged`` as Snakemake merges config files (mappings key by key, a later
+    value wins, lists replaced), except that the entries of :data:`WHOLE_ENTRIES` are replaced whole."""
+    update_config(merged, overlay)
+    for path in WHOLE_ENTRIES:
+        node: Any = overlay
+        for part in path:
+            node = node.get(part) if isinstance(node, Mapping) else None
+        if isinstance(node, Mapping):
+            target = merged
+            for part in path:
+                target = target[part]
+            for key, value in node.items():
+                target[key] = copy.deepcopy(value)
 
 
 BASE_KEY = "base"
@@ -98,7 +121,7 @@ def _with_bases(path: Path, chain: tuple[Path, ...]) -> dict[str, Any]:
             "(relative to the overlay's folder)"
         )
     merged = _with_bases(base_path, (*chain, here))
-    update_config(merged, raw)
+    merge_into(merged, raw)
     return merged
 
 
@@ -120,7 +143,7 @@ def validate_workflow_config(
     filled. Raises :class:`ConfigError` with the one-line message of :func:`load_config`.
     """
     merged = merge_config_files(configfiles)
-    update_config(merged, dict(overrides or {}))
+    merge_into(merged, dict(overrides or {}))
     config.clear()
     config.update(merged)
     _validate_in_place(config)

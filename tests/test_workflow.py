@@ -237,7 +237,7 @@ def test_mine_file_without_a_name_is_refused_not_run_as_the_example(tmp_path):
 def test_table_psd_mine_runs_like_load_config_accepts_it(tmp_path):
     root = repo_copy(tmp_path)
     table = {"model": "table", "size_m": [2.0, 1.0, 0.5, 0.25, 0.1], "retained": [0.1, 0.3, 0.3, 0.2, 0.1]}
-    name = mine_file(root, "table.yaml", primary_psd=table)
+    name = mine_file(root, "table.yaml", drop=("uncertainty",), primary_psd=table)  # its x50 and n
     cfg = load_config(root / name)  # accepted from Python …
     done = snakemake(root, "results/shallow_weak/summary.json", "results/shallow_weak/config_used.yaml",
                      "--cores", "1", configfiles=(name,))  # fmt: skip

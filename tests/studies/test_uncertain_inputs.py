@@ -266,3 +266,19 @@ def test_derived_xi_from_the_result_files():
     assert derived["from_backanalysis"]["sd"] == pytest.approx((0.0587 - 0.0452) / 3.919927969)
     with pytest.raises(ValueError, match="identified"):
         derived_xi(None, {**back, "identifiable": False, "message": "flat misfit"})
+
+
+def test_an_overlay_replaces_an_inputs_distribution_whole_and_null_drops_it(tmp_path):
+    from cavefrag.config import load_config
+
+    overlay = tmp_path / "overlay.yaml"
+    overlay.write_text(
+        f"base: {REPO / 'config' / 'config.yaml'}\n"
+        "uncertainty:\n  inputs:\n"
+        "    ore.a_pct: {distribution: uniform, low: 55.0, high: 70.0}\n"  # the base's is a normal
+        "    primary_psd.n: null\n"
+    )
+    inputs = load_config(overlay)["uncertainty"]["inputs"]
+    assert inputs["ore.a_pct"] == {"distribution": "uniform", "low": 55.0, "high": 70.0}  # no relative_sd kept
+    assert inputs["primary_psd.n"] is None
+    assert inputs["ore.b_t_per_kwh"]["relative_sd"] == 0.10  # the others stay the base's
