@@ -304,7 +304,8 @@ def statistics(grid: psd.SizeGrid, retained: NDArray[np.float64], oversize_m: fl
             psd.sizes_at_passing(grid, retained, 0.5),
             psd.sizes_at_passing(grid, retained, 0.8),
             100.0 * psd.passing_at_size(grid, retained, 1e-3),
-            100.0 * (1.0 - psd.passing_at_size(grid, retained, oversize_m)),
+            100.0
+            * np.maximum(1.0 - psd.passing_at_size(grid, retained, oversize_m), 0.0),  # ≥ 0 at round-off
         ],
         axis=-1,
     )

@@ -122,7 +122,7 @@ def test_points_with_bins_collapse_to_within_the_binning_error(mine, elements):
 
 def test_only_xi_uncertain_orders_the_band_and_owns_the_variance(mine, elements):
     xi = {"cave.shear_efficiency_xi": {"distribution": "uniform", "low": 0.02, "high": 0.2}}
-    _, _, drawn, result = run(configured(mine, xi), elements, bins=32, samples=256)
+    _, _, drawn, result = run(configured(mine, xi), elements, bins=32, samples=1024)
     xi = drawn.values[drawn.band_rows, 0]
     order = np.argsort(xi)
     for stage, slack in (("cave_shear", 1e-12), ("drawpoint", D_MAX_STEP), ("sag_feed", D_MAX_STEP)):
