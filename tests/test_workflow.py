@@ -316,9 +316,7 @@ def test_uncertainty_bands_bracket_the_forecasts_and_match_the_workflow(ci_resul
 
 
 def test_an_uncertainty_edit_reruns_only_the_study_and_its_charts(ci_root):
-    spec = {
-        "uncertainty": {"inputs": {"ore.a_pct": {"distribution": "uniform", "low": 55.0, "high": 70.0}}}
-    }
+    spec = {"uncertainty": {"inputs": {"ore.a_pct": {"distribution": "uniform", "low": 55.0, "high": 70.0}}}}
     jobs = set(
         planned_jobs(snakemake(ci_root, "-n", configfiles=(CI, write_overlay(ci_root, "unc.yaml", spec))))
     )

@@ -347,7 +347,6 @@ def resolve_inputs(
     {mean, sd}}`` for ``from_backanalysis``/``from_shear_cell`` (at validation, before those files
     exist, placeholders within the range are used).
     """
-    section = config["uncertainty"]
     allowed = allowed_keys(config)
     derived = xi_derived or {kind: {"mean": 0.5, "sd": 0.0} for kind in DERIVED_XI}
     out = []
@@ -437,8 +436,8 @@ def _check_models(config: Mapping[str, Any], inputs: Mapping[str, Mapping[str, A
     for key, models in needs.items():
         if key in inputs and model not in models:
             raise ValueError(
-                f"{key_value(f'uncertainty.inputs.{key}', inputs[key])}: primary_psd.model is {model!r}, this "
-                f"input needs {' or '.join(models)}; set it to null to drop it"
+                f"{key_value(f'uncertainty.inputs.{key}', inputs[key])}: primary_psd.model is "
+                f"{model!r}, this input needs {' or '.join(models)}; set it to null to drop it"
             )
     if "cave.air_gap_m" in inputs and config["cave"].get("air_gap_table"):
         raise ValueError(

@@ -279,6 +279,10 @@ def test_an_overlay_replaces_an_inputs_distribution_whole_and_null_drops_it(tmp_
         "    primary_psd.n: null\n"
     )
     inputs = load_config(overlay)["uncertainty"]["inputs"]
-    assert inputs["ore.a_pct"] == {"distribution": "uniform", "low": 55.0, "high": 70.0}  # no relative_sd kept
+    assert inputs["ore.a_pct"] == {
+        "distribution": "uniform",
+        "low": 55.0,
+        "high": 70.0,
+    }  # no relative_sd kept
     assert inputs["primary_psd.n"] is None
     assert inputs["ore.b_t_per_kwh"]["relative_sd"] == 0.10  # the others stay the base's
