@@ -168,3 +168,18 @@ def test_sobol_indices_of_an_additive_model_match_the_closed_form(mine):
     np.testing.assert_allclose(indices["S1"], expected, atol=0.02)
     np.testing.assert_allclose(indices["ST"], expected, atol=0.02)
     assert indices["S1_conf"][0] < 0.05
+
+
+def test_the_nominal_quick_look_path_collapses_onto_its_chain(mine):
+    from cavefrag.hybrid.products import cave_products, nominal_loading
+
+    cfg = configured(mine, POINTS, element_bins=None)
+    elements = DrawnElements.nominal(nominal_loading(cfg["cave"]), WINDOWS)
+    grid, _, _, result = run(cfg, elements, bins=None, samples=8)
+    primary = psd.primary_from_config(cfg["primary_psd"], grid)
+    products = cave_products(grid, primary, nominal_loading(cfg["cave"]), CaveMaterial.from_config(cfg))
+    devices = build_flowsheet(cfg["circuit"]["devices"], OreBreakage.from_config(cfg["ore"]))
+    circuit = [product for _, product in run_flowsheet(grid, products["drawpoint"][0], devices)]
+    chain = psd.passing(np.array([primary, *(products[s][0] for s in CAVE_STAGES), *circuit, circuit[-1]]))
+    for w in range(len(WINDOWS)):  # the same nominal path in every window
+        assert np.abs(result.band_passing[:, w] - chain).max() < 1e-12
