@@ -271,7 +271,10 @@ def _ppf_distribution(
             raise ValueError(f"{key_value(where, spec)}: normal needs 'sd' or 'relative_sd'")
         dist = Distribution("normal", low, high, mean, sd)
     else:
-        dist = Distribution("lognormal", low, high, centre("median"), float(spec["log_sd"]))
+        median = centre("median")
+        if not median > 0.0:
+            raise ValueError(f"{key_value(where, spec)}: a lognormal needs a median > 0, {key} is {median!r}")
+        dist = Distribution("lognormal", low, high, median, float(spec["log_sd"]))
     if not dist.is_point and not (dist.low <= dist.centre <= dist.high):
         name = "mean" if kind == "normal" else "median"
         raise ValueError(

@@ -286,3 +286,9 @@ def test_an_overlay_replaces_an_inputs_distribution_whole_and_null_drops_it(tmp_
     }  # no relative_sd kept
     assert inputs["primary_psd.n"] is None
     assert inputs["ore.b_t_per_kwh"]["relative_sd"] == 0.10  # the others stay the base's
+
+
+def test_a_lognormal_about_a_zero_config_value_is_refused(base):
+    cfg = with_inputs(base, {"cave.air_gap_m": {"distribution": "lognormal", "log_sd": 0.2}})
+    cfg["cave"]["air_gap_m"] = 0.0
+    refused(cfg, "uncertainty.inputs.cave.air_gap_m", "median > 0", "0.0")
