@@ -82,26 +82,13 @@ class HardinParameters:
 
     def __post_init__(self) -> None:
         for name in ("strength_pa", "n_b", "void_ratio_ref"):
-            _each(checks.positive, name, getattr(self, name))
-        _each(checks.non_negative, "void_ratio_exponent", self.void_ratio_exponent)
+            checks.number_or_array(name, getattr(self, name), low=0.0, low_open=True)
+        checks.number_or_array("void_ratio_exponent", self.void_ratio_exponent, low=0.0)
 
     @classmethod
     def from_config(cls, hardin: Mapping[str, Any]) -> HardinParameters:
         """From the validated ``ore.hardin`` config section."""
         return cls(**{name: hardin[name] for name in cls.__dataclass_fields__})
-
-
-def _each(check: Any, name: str, value: object) -> None:
-    """``check(name, value)`` on a scalar, or on the first value of an array that fails it."""
-    if not isinstance(value, np.ndarray) or value.ndim == 0:
-        check(name, value)
-        return
-    values = np.asarray(value, dtype=float).ravel()
-    for start in range(0, values.size, 4096):  # each value through the one check (its message)
-        chunk = values[start : start + 4096]
-        ok = np.isfinite(chunk) & (chunk > 0.0 if check is checks.positive else chunk >= 0.0)
-        if not np.all(ok):
-            check(name, float(chunk[~ok][0]))
 
 
 def predicted_relative_breakage(
