@@ -451,3 +451,22 @@ def test_xi_from_the_shear_cell_reaches_the_cave(ci_root):
         energies["xi"]["xi"] == xi_b["study_xi"]["xi_b"]
         and energies["xi"]["normalisation"] == xi_b["normalisation"]
     )
+
+
+def test_xi_from_the_shear_cell_feeds_the_uncertainty_study(ci_root):
+    """ξ ~ normal(ξ_B, its standard error) makes xi_b.json an input of the study, no DEM re-runs."""
+    spec = {
+        "base": CI,
+        "mine": {"name": "ci_xi_u"},
+        "uncertainty": {"inputs": {"cave.shear_efficiency_xi": {"distribution": "from_shear_cell"}}},
+    }
+    name = write_overlay(ci_root, "xi_from_cell_u.yaml", spec)
+    target = "results/ci_xi_u/uncertainty/summary.json"
+    done = snakemake(ci_root, target, "--cores", "2", configfiles=(name,))
+    jobs = set(re.findall(r"^(?:local)?rule (\w+):", done.stdout + done.stderr, re.M))
+    assert done.returncode == 0 and {"attrition_fits", "uncertainty"} <= jobs, done.stderr[-2000:]
+    assert not DEM_RULES & jobs and "xi_backanalysis" not in jobs, jobs
+    summary = json.loads((ci_root / target).read_text())
+    study = json.loads((ci_root / "results" / "ci_xi_u" / "shear_cell" / "xi_b.json").read_text())["study_xi"]
+    (xi,) = [item for item in summary["inputs"] if item["key"] == "cave.shear_efficiency_xi"]
+    assert xi["distribution"] == f"normal(mean {study['xi_b']:g}, sd {study['xi_b_se']:g})"

@@ -235,6 +235,7 @@ def summary_record(
     result: Propagated,
     samples: InputSamples,
     inputs: Sequence[UncertainInput],
+    statistics: pd.DataFrame,
     sensitivity: pd.DataFrame,
     deterministic_passing: NDArray[np.float64],
     deterministic_stages: Sequence[str],
@@ -243,13 +244,13 @@ def summary_record(
 ) -> dict[str, Any]:
     """What the run did and found: the samples, the inputs, the sampled model at the config values
     against the deterministic workflow's PSDs (``deterministic_passing`` (windows, stages, n) of
-    ``deterministic_stages``: the binning error), the last window's bands and the dominant inputs."""
+    ``deterministic_stages``: the binning error), the last window's bands (of ``statistics``, the
+    :func:`statistics_table`) and the dominant inputs (of ``sensitivity``)."""
     at_config = np.stack(
         [result.deterministic_passing[:, result.stage_names.index(s)] for s in deterministic_stages], 1
     )
     gap_pp = 100.0 * np.abs(at_config - deterministic_passing).max(axis=(0, 2))
-    table = statistics_table(result, samples.band_rows)
-    last = table[table["window"] == result.window_labels[-1]]
+    last = statistics[statistics["window"] == result.window_labels[-1]]
 
     def band(stage: str, statistic: str) -> dict[str, float]:
         row = last[(last["stage"] == stage) & (last["statistic"] == statistic)].iloc[0]

@@ -78,10 +78,19 @@ n_windows = len(params.windows)
 deterministic = np.array([psd.passing(read_psd_csv(path)[1]) for path in given.deterministic])
 deterministic = deterministic.reshape(n_windows, -1, deterministic.shape[-1])
 write_dataframe_csv(snakemake.output.bands, band_table(study.model.grid, result))
-write_dataframe_csv(snakemake.output.statistics, statistics_table(result, samples.band_rows))
+statistics = statistics_table(result, samples.band_rows)
+write_dataframe_csv(snakemake.output.statistics, statistics)
 write_dataframe_csv(snakemake.output.sensitivity, sensitivity)
 summary = summary_record(
-    result, samples, study.inputs, sensitivity, deterministic, params.deterministic_stages, seconds, section
+    result,
+    samples,
+    study.inputs,
+    statistics,
+    sensitivity,
+    deterministic,
+    params.deterministic_stages,
+    seconds,
+    section,
 )
 summary["xi"] = study.xi_record
 write_json(snakemake.output.summary, summary)
