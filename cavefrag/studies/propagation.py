@@ -197,7 +197,7 @@ class SampledModel:
             heights = np.broadcast_to(pairs.fall_height_m, (count, pairs.count))
         one_height = bool(np.all(heights == heights[:, :1]))
         impact_energy = impact_specific_energy(heights[:, :1] if one_height else heights)
-        feed = primary[:, None, :]
+        feed = np.broadcast_to(primary[:, None, :], (*impact_energy.shape, self.grid.n))
         impact = impact_breakage(self.grid, feed, impact_energy, ore_pairs)
         shear_energy = specific_from_density(
             xi[:, None] * pairs.shear_work_pa, np.asarray(rho).reshape(-1, 1)

@@ -183,3 +183,23 @@ def test_the_nominal_quick_look_path_collapses_onto_its_chain(mine):
     chain = psd.passing(np.array([primary, *(products[s][0] for s in CAVE_STAGES), *circuit, circuit[-1]]))
     for w in range(len(WINDOWS)):  # the same nominal path in every window
         assert np.abs(result.band_passing[:, w] - chain).max() < 1e-12
+
+
+def test_elements_with_their_own_fall_heights_collapse_onto_the_chain(mine):
+    """An air-gap table gives every element its own fall height: one impact product per pair."""
+    rng = np.random.default_rng(11)
+    spread = ElementLoading.random_spread(200, rng)  # fall heights U(0, 40) m
+    loading = ElementLoading(
+        fall_height_m=spread.fall_height_m,
+        normal_stress_pa=spread.normal_stress_pa,
+        shear_strain=spread.shear_strain,
+        octahedral_stress_pa=spread.octahedral_stress_pa,
+        void_ratio=np.full(200, void_ratio_from_porosity(0.35)),
+    )
+    elements = DrawnElements(loading, rng.uniform(5e3, 2e4, 200), rng.integers(0, 2, 200), WINDOWS)
+    points = {key: spec for key, spec in POINTS.items() if key != "cave.air_gap_m"}
+    cfg = configured(mine, points, element_bins=None)
+    grid, _, _, result = run(cfg, elements, bins=None, samples=8)
+    assert np.abs(result.band_passing - psd.passing(deterministic_chain(cfg, grid, elements))).max() < 1e-12
+    _, _, _, binned = run(cfg, elements, bins=16, samples=8)
+    assert np.abs(binned.band_passing - result.band_passing).max() < 5e-3
