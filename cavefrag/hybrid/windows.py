@@ -149,6 +149,59 @@ def _element_sums(
     return sums
 
 
+@dataclass(frozen=True)
+class LoadingPairs:
+    """Elements grouped into (group, energy bin) pairs, each pair sharing one product.
+
+    ``member``: each element's pair; ``group``, ``mass_kg``: each pair's group and mass; ``exact``:
+    one pair per element (no bins), where :meth:`mean` is the identity.
+    """
+
+    member: NDArray[np.int64]
+    group: NDArray[np.int64]
+    mass_kg: NDArray[np.float64]
+    order: NDArray[np.int64]
+    starts: NDArray[np.int64]
+    share: NDArray[np.float64]
+    exact: bool
+
+    @classmethod
+    def of(cls, groups: ArrayLike, bins: ArrayLike | None, masses_kg: ArrayLike) -> LoadingPairs:
+        """Pairs of each element's group and bin (``bins`` None: every element its own pair)."""
+        groups = np.asarray(groups, dtype=np.int64)
+        masses = np.asarray(masses_kg, dtype=float)
+        if bins is None:
+            member = np.arange(masses.size)
+        else:
+            bins = np.asarray(bins, dtype=np.int64)
+            member = np.unique(groups * (int(bins.max()) + 1) + bins, return_inverse=True)[1].ravel()
+        count = int(member.max()) + 1 if member.size else 0
+        group = np.zeros(count, dtype=np.int64)
+        group[member] = groups
+        mass = np.bincount(member, weights=masses, minlength=count)
+        order = np.argsort(member, kind="stable")
+        starts = np.flatnonzero(np.r_[True, np.diff(member[order]) != 0])
+        element_mass = mass[member]
+        share = np.divide(masses, element_mass, out=np.zeros_like(masses), where=element_mass > 0.0)
+        return cls(member, group, mass, order, starts, share, bins is None)
+
+    @property
+    def count(self) -> int:
+        return int(self.group.size)
+
+    def mean(self, values: ArrayLike) -> NDArray[np.float64]:
+        """Mass-weighted mean per pair of per-element ``values`` (..., elements), clipped into the
+        pair's range (equal values give that value; a massless pair its smallest)."""
+        values = np.asarray(values, dtype=float)
+        if self.exact:
+            return values
+        ordered = values[..., self.order]
+        low = np.minimum.reduceat(ordered, self.starts, axis=-1)
+        high = np.maximum.reduceat(ordered, self.starts, axis=-1)
+        total = np.add.reduceat(ordered * self.share[self.order], self.starts, axis=-1)
+        return np.clip(np.where(self.mass_kg > 0.0, total, low), low, high)
+
+
 def _binned_products(
     grid: SizeGrid,
     primary: ArrayLike,
@@ -165,36 +218,22 @@ def _binned_products(
         return {stage: np.full((group_mass.size, grid.n), np.nan) for stage in CAVE_STAGES}
     energies = ElementEnergies.of(loading, material)
     bins = loading_bins(energies.coordinates(material.ore), masses, energy_bins)
-    pairs, member = np.unique(groups * (int(bins.max()) + 1) + bins, return_inverse=True)
-    pair_group = groups[np.unique(member, return_index=True)[1]]
-    pair_mass = np.bincount(member, weights=masses, minlength=pairs.size)
-    order = np.argsort(member, kind="stable")
-    starts = np.flatnonzero(np.r_[True, np.diff(member[order]) != 0])
-
-    def pair_mean(values: NDArray[np.float64]) -> NDArray[np.float64]:
-        """Mass-weighted mean per pair, clipped into the pair's range (equal values give that value)."""
-        low = np.minimum.reduceat(values[order], starts)
-        high = np.maximum.reduceat(values[order], starts)
-        total = np.bincount(member, weights=masses * values, minlength=pairs.size)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            mean = np.where(pair_mass > 0.0, total / pair_mass, low)
-        return np.clip(mean, low, high)
-
+    pairs = LoadingPairs.of(groups, bins, masses)
     impact, shear = broken_products(
-        grid, primary, pair_mean(energies.impact_j_per_kg), pair_mean(energies.shear_j_per_kg), material
+        grid, primary, pairs.mean(energies.impact_j_per_kg), pairs.mean(energies.shear_j_per_kg), material
     )
     # compression is linear in its weight w (Hardin's B_r scaled by the limit grading's span): average
     # each element's own w on the pair's shear product instead of taking w at a mean B_r
     ultimate, b_p0, span = fractal_limit(grid, shear, material.fractal_dimension)
-    w = pair_mean(shift_weight(energies.relative_breakage, b_p0[member], span[member]))
+    w = pairs.mean(shift_weight(energies.relative_breakage, b_p0[pairs.member], span[pairs.member]))
     compressed = (1.0 - w[:, None]) * shear + w[:, None] * ultimate
     with np.errstate(invalid="ignore", divide="ignore"):
-        weight = pair_mass / group_mass[pair_group]
+        weight = pairs.mass_kg / group_mass[pairs.group]
     out = {}
     for stage, product in zip(CAVE_STAGES, (impact, shear, compressed), strict=True):
         _check_element_mass(stage, product)
         total = np.zeros((group_mass.size, grid.n))
-        np.add.at(total, pair_group, product * weight[:, None])
+        np.add.at(total, pairs.group, product * weight[:, None])
         total[~(group_mass > 0.0)] = np.nan
         out[stage] = total
     return out

@@ -43,6 +43,7 @@ from cavefrag.comminution.energy import (
 )
 from cavefrag.config_checks import PRIMARY_STAGE, SAG_FEED_STAGE, void_ratio_from_porosity
 from cavefrag.hybrid.products import CAVE_STAGES, CaveMaterial, ElementEnergies, ElementLoading, loading_bins
+from cavefrag.hybrid.windows import LoadingPairs
 from cavefrag.studies.uncertain_inputs import A_TIMES_B_KEY, XI_KEY, InputSamples
 
 MASS_TOLERANCE = 1e-12
@@ -72,81 +73,41 @@ class DrawnElements:
 
 
 @dataclass(frozen=True)
-class LoadingPairs:
-    """The elements grouped into (window, bin) pairs, fixed for every sample.
+class PairLoading:
+    """The elements' (window, bin) pairs, fixed for every sample, and what each pair is loaded by:
+    its mass-weighted mean fall height (m) and ∫σdΓ (eq. 6 at ξ = 1, J/m³), clipped into the pair's
+    range so equal loadings give that loading exactly, and its share ``weight`` of its window's mass."""
 
-    ``member``: each element's pair; ``fall_height_m``/``shear_work_pa``: the pair's mass-weighted mean
-    fall height and ∫σdΓ (eq. 6 at ξ = 1, J/m³), clipped into the pair's range so equal loadings give
-    that loading exactly; ``weight``: the pair's share of its window's mass.
-    """
-
-    member: NDArray[np.int64]
-    window: NDArray[np.int64]
-    weight: NDArray[np.float64]
+    pairs: LoadingPairs
     fall_height_m: NDArray[np.float64]
     shear_work_pa: NDArray[np.float64]
-    order: NDArray[np.int64]
-    starts: NDArray[np.int64]
-    element_share: NDArray[np.float64]
-    exact: bool
+    weight: NDArray[np.float64]
 
     @property
     def count(self) -> int:
-        return int(self.window.size)
-
-    def mean(self, values: NDArray[np.float64]) -> NDArray[np.float64]:
-        """Mass-weighted mean per pair of per-element ``values`` (..., elements), clipped into the
-        pair's range (equal values give that value)."""
-        if self.exact:
-            return values
-        ordered = values[..., self.order]
-        low = np.minimum.reduceat(ordered, self.starts, axis=-1)
-        high = np.maximum.reduceat(ordered, self.starts, axis=-1)
-        total = np.add.reduceat(ordered * self.element_share[self.order], self.starts, axis=-1)
-        return np.clip(total, low, high)
+        return self.pairs.count
 
 
-def loading_pairs(elements: DrawnElements, material: CaveMaterial, element_bins: int | None) -> LoadingPairs:
-    """Group the elements into (window, bin) pairs (``None``: one pair per element)."""
+def pair_loading(elements: DrawnElements, material: CaveMaterial, element_bins: int | None) -> PairLoading:
+    """Group the elements into (window, bin) pairs by their loading at ``material`` (``None``: one
+    pair per element) and load each pair."""
     loading, masses = elements.loading, elements.masses_kg
     n_windows = len(elements.window_labels)
     window_mass = np.bincount(elements.window, weights=masses, minlength=n_windows)
     if np.any(window_mass <= 0.0):
         empty = [elements.window_labels[k] for k in np.flatnonzero(window_mass <= 0.0)]
         raise ValueError(f"no drawn mass in the reporting windows {empty}")
-    work = np.asarray(shear_energy_density(1.0, loading.normal_stress_pa, loading.shear_strain), dtype=float)
-    if element_bins is None:
-        member = np.arange(masses.size)
-    else:
+    bins = None
+    if element_bins is not None:
         energies = ElementEnergies.of(loading, material)
         bins = loading_bins(energies.coordinates(material.ore), masses, element_bins)
-        member = np.unique(elements.window * (int(bins.max()) + 1) + bins, return_inverse=True)[1].ravel()
-    n_pairs = int(member.max()) + 1
-    pair_window = np.zeros(n_pairs, dtype=np.int64)
-    pair_window[member] = elements.window
-    pair_mass = np.bincount(member, weights=masses, minlength=n_pairs)
-    order = np.argsort(member, kind="stable")
-    starts = np.flatnonzero(np.r_[True, np.diff(member[order]) != 0])
-    share = np.divide(masses, pair_mass[member], out=np.zeros_like(masses), where=pair_mass[member] > 0.0)
-    pairs = LoadingPairs(
-        member=member,
-        window=pair_window,
-        weight=pair_mass / window_mass[pair_window],
-        fall_height_m=np.asarray(loading.fall_height_m, float),
-        shear_work_pa=work,
-        order=order,
-        starts=starts,
-        element_share=share,
-        exact=element_bins is None,
-    )
-    if pairs.exact:
-        return pairs
-    return LoadingPairs(
-        **{
-            **pairs.__dict__,
-            "fall_height_m": pairs.mean(pairs.fall_height_m),
-            "shear_work_pa": pairs.mean(work),
-        }
+    pairs = LoadingPairs.of(elements.window, bins, masses)
+    work = shear_energy_density(1.0, loading.normal_stress_pa, loading.shear_strain)
+    return PairLoading(
+        pairs,
+        pairs.mean(loading.fall_height_m),
+        pairs.mean(work),
+        pairs.mass_kg / window_mass[pairs.group],
     )
 
 
@@ -158,7 +119,7 @@ class SampledModel:
     config: Mapping[str, Any]
     xi: float
     elements: DrawnElements
-    pairs: LoadingPairs
+    pairs: PairLoading
     stage_names: tuple[str, ...]
 
     @classmethod
@@ -171,7 +132,7 @@ class SampledModel:
         element_bins: int | None,
     ) -> SampledModel:
         material = CaveMaterial.from_config(config, xi=xi)
-        pairs = loading_pairs(elements, material, element_bins)
+        pairs = pair_loading(elements, material, element_bins)
         circuit = [device["name"] for device in config["circuit"]["devices"]]
         return cls(grid, config, xi, elements, pairs, (PRIMARY_STAGE, *CAVE_STAGES, *circuit, SAG_FEED_STAGE))
 
@@ -207,11 +168,12 @@ class SampledModel:
         )
         relative = self._relative_breakage(values, porosity, count)
         ultimate, b_p0, span = fractal_limit(self.grid, shear, cfg["ore"]["hardin"]["fractal_dimension"])
-        w = pairs.mean(shift_weight(relative, b_p0[:, pairs.member], span[:, pairs.member]))
+        member = pairs.pairs.member
+        w = pairs.pairs.mean(shift_weight(relative, b_p0[:, member], span[:, member]))
         compressed = (1.0 - w[..., None]) * shear + w[..., None] * ultimate
         n_windows = len(self.elements.window_labels)
         blend = np.zeros((pairs.count, n_windows))
-        blend[np.arange(pairs.count), pairs.window] = pairs.weight
+        blend[np.arange(pairs.count), pairs.pairs.group] = pairs.weight
         out = np.empty((count, n_windows, len(self.stage_names), self.grid.n))
         out[:, :, 0] = primary[:, None]
         out[:, :, 1] = impact[:, :1] if one_height else np.einsum("spn,pw->swn", impact, blend)
@@ -365,10 +327,10 @@ __all__ = [
     "MASS_TOLERANCE",
     "STATISTICS",
     "DrawnElements",
-    "LoadingPairs",
+    "PairLoading",
     "Propagated",
     "SampledModel",
-    "loading_pairs",
+    "pair_loading",
     "propagate",
     "statistics",
 ]
