@@ -162,6 +162,10 @@ def validate_config(config: Mapping[str, Any]) -> dict[str, Any]:
 
 
 def _validate_in_place(cfg: dict[str, Any]) -> None:
+    try:
+        config_checks.check_nesting(cfg)
+    except ValueError as exc:
+        raise ConfigError(str(exc)) from exc
     schema = load_schema()
     validator_cls = jsonschema.validators.validator_for(schema)
     error = jsonschema.exceptions.best_match(validator_cls(schema).iter_errors(cfg))
@@ -209,6 +213,7 @@ def check_semantics(cfg: Mapping[str, Any]) -> None:
         )
     grid = _built("size_classes", psd.grid_from_config, cfg["size_classes"])
     _built("primary_psd", config_checks.check_primary_below_top, primary, float(grid.upper_m[0]))
+    _built("cave.oversize_m", config_checks.check_oversize_below_top, cfg["cave"], float(grid.upper_m[0]))
     _built("primary_psd", psd.primary_from_config, primary, grid)
     _built("ore.hardin", HardinParameters.from_config, cfg["ore"]["hardin"])
     ore = _built("ore.t_family", OreBreakage.from_config, cfg["ore"])

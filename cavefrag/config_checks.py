@@ -34,6 +34,11 @@ breakage event and ≈ 2.7 n² per element for the 2048-element chunks of
 ≈ 1.8 GB for a full chunk; 14 000 classes would need ≈ 8 GB for a single element. 200 classes is also
 the longest table the schema accepts and spans 4 m to 0.23 mm even at the finest ratio (1.05)."""
 
+MAX_NESTING = 24
+"""Deepest nesting of sections and lists in a config. The schema validator recurses into every level
+(a 150-level oversize circuit ended in a RecursionError); a circuit device is 3 levels deep and
+each oversize circuit inside it adds 2, so this allows 10 nested oversize circuits."""
+
 VOID_RATIO_TOLERANCE = 0.005
 """Largest accepted |e − n/(1 − n)| between ``cave.nominal.void_ratio`` e and ``mine.bulk_porosity`` n:
 half a unit in the second decimal, so e may be written rounded to two decimals."""
@@ -55,6 +60,26 @@ def leaves(node: Any, prefix: str = "") -> Iterator[tuple[str, Any]]:
             yield from leaves(value, f"{prefix}[{index}]")
     else:
         yield prefix, node
+
+
+def check_nesting(config: Mapping[str, Any]) -> None:
+    """ValueError naming the first key nested deeper than :data:`MAX_NESTING` (walked without
+    recursion, before the schema validator recurses)."""
+    stack: list[tuple[str, Any, int]] = [("", config, 0)]
+    while stack:
+        key, node, depth = stack.pop()
+        if isinstance(node, Mapping):
+            children = [(f"{key}.{k}" if key else str(k), v) for k, v in node.items()]
+        elif isinstance(node, list | tuple):
+            children = [(f"{key}[{i}]", v) for i, v in enumerate(node)]
+        else:
+            continue
+        if depth >= MAX_NESTING:
+            raise ValueError(
+                f"config key '{key}': nested more than {MAX_NESTING} sections and lists deep (at most "
+                f"{(MAX_NESTING - 4) // 2} oversize circuits inside one another)"
+            )
+        stack.extend((child, value, depth + 1) for child, value in reversed(children))
 
 
 def first_non_finite(config: Mapping[str, Any]) -> tuple[str, float] | None:
@@ -107,6 +132,15 @@ def check_primary_below_top(primary: Mapping[str, Any], top_m: float) -> None:
                 f"{key_value(f'primary_psd.size_m[{index}]', size)}: must not exceed size_classes.top_m "
                 f"= {top_m!r} (the excess would be lumped into the top class)"
             )
+
+
+def check_oversize_below_top(cave: Mapping[str, Any], top_m: float) -> None:
+    """``cave.oversize_m`` must lie below the top sieve, or the % oversize would always be 0."""
+    if not cave["oversize_m"] < top_m:
+        raise ValueError(
+            f"{key_value('cave.oversize_m', cave['oversize_m'])}: must be below the top sieve "
+            f"({top_m:.4g} m, size_classes.top_m): nothing is coarser, so the % oversize would always be 0"
+        )
 
 
 def check_mine_name(mine: Mapping[str, Any]) -> None:

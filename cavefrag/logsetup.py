@@ -1,9 +1,18 @@
-"""Logging set-up for workflow scripts: everything to the rule's log file, with timestamps."""
+"""Logging set-up for workflow scripts: everything to the rule's log file, with timestamps; progress
+lines (:mod:`cavefrag.progress`) and warnings also to standard error, i.e. the Snakemake output."""
 
 from __future__ import annotations
 
 import logging
+import sys
 from pathlib import Path
+
+PROGRESS_LOGGER = "cavefrag.progress"
+
+
+class _ProgressOrWarning(logging.Filter):
+    def filter(self, record: logging.LogRecord) -> bool:
+        return record.name == PROGRESS_LOGGER or record.levelno >= logging.WARNING
 
 
 def log_to(path: str | Path) -> logging.Logger:
@@ -16,4 +25,8 @@ def log_to(path: str | Path) -> logging.Logger:
         force=True,
     )
     logging.captureWarnings(True)
+    screen = logging.StreamHandler(sys.stderr)
+    screen.setFormatter(logging.Formatter("%(asctime)s %(message)s", datefmt="%H:%M:%S"))
+    screen.addFilter(_ProgressOrWarning())
+    logging.getLogger().addHandler(screen)
     return logging.getLogger("cavefrag")

@@ -402,3 +402,47 @@ def test_snakemake_shows_the_one_line_message(tmp_path):
     assert done.returncode != 0
     assert "config key 'ore.a_pct' = 162.0: 162.0 is greater than the maximum of 100" in out
     assert "Failed validating" not in out and "On instance" not in out
+
+
+# -- the last bad inputs: deep nesting, an oversize size above the top sieve, elements too large ---
+
+
+def nested_oversize(levels: int) -> dict:
+    """A grizzly whose oversize circuit holds a grizzly … ``levels`` deep, a rock breaker at the end."""
+    top = {"type": "grizzly", "name": "grizzly", "d50c_m": 1.0, "alpha": 4.0, "bypass": 0.02}
+    node = top
+    for level in range(1, levels):
+        inner = {"type": "grizzly", "name": f"grizzly_{level}", "d50c_m": 1.0, "alpha": 4.0}
+        node["oversize"], node = [inner], inner
+    node["oversize"] = [
+        {"type": "crusher", "name": "breaker", "k1_m": 0.6, "k2_m": 1.1, "k3": 2.3, "t10_pct": 5.0}
+    ]
+    return top
+
+
+def test_a_150_level_oversize_circuit_gets_one_line_naming_its_key_not_a_recursion_error(base):
+    cfg = copy.deepcopy(base)
+    cfg["circuit"]["devices"][0] = nested_oversize(150)
+    message = rejected(cfg, "mine.name", "deep")
+    assert message.startswith("config key 'circuit.devices[0]" + ".oversize[0]" * 10 + ".oversize'")
+    assert "nested more than 24 sections and lists deep" in message and "\n" not in message
+
+
+def test_ten_nested_oversize_circuits_are_within_the_limit(base):
+    cfg = copy.deepcopy(base)
+    cfg["circuit"]["devices"][0] = nested_oversize(10)
+    validate_config(cfg)
+
+
+def test_oversize_size_at_or_above_the_top_sieve_is_rejected(base):
+    top = base["size_classes"]["top_m"]
+    assert rejected(base, "cave.oversize_m", float(top)) == (
+        f"config key 'cave.oversize_m' = {float(top)!r}: must be below the top sieve ({top:g} m, "
+        "size_classes.top_m): nothing is coarser, so the % oversize would always be 0"
+    )
+
+
+def test_elements_too_large_for_the_spacing_are_reported_under_the_element_radius(base):
+    message = rejected(base, "cave.sector.element_radius_m", 2.5)
+    assert message.startswith("config key 'cave.sector.element_radius_m' = 2.5: the DEM opening must be")
+    assert "(17.2 m, for the opening_m of 4.5 m)" in message and "spacing of 15 m" in message

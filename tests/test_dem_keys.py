@@ -10,9 +10,9 @@ from cavefrag.config import config_hash, load_config, load_schema
 from cavefrag.shear_cell.setup import DEM_CONFIG_KEYS, ShearCellSetup, dem_params
 
 REPO = Path(__file__).resolve().parent.parent
-NOT_DEM = {"shear_cell": {"study_xi", "study_stress", "ranks"}, "numerics": set()}
-"""Keys of the DEM sections that the runs do not read: post-processing lists, and MPI ranks (the
-rule's threads: the same physics on any number of ranks)."""
+NOT_DEM = {"shear_cell": {"study_xi", "study_stress"}, "numerics": set()}
+"""Keys of the DEM sections that the runs do not read: post-processing lists. (MPI ranks are keyed:
+a run's last digits change with the decomposition.)"""
 
 
 @pytest.fixture(scope="module")

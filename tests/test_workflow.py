@@ -470,3 +470,42 @@ def test_xi_from_the_shear_cell_feeds_the_uncertainty_study(ci_root):
     study = json.loads((ci_root / "results" / "ci_xi_u" / "shear_cell" / "xi_b.json").read_text())["study_xi"]
     (xi,) = [item for item in summary["inputs"] if item["key"] == "cave.shear_efficiency_xi"]
     assert xi["distribution"] == f"normal(mean {study['xi_b']:g}, sd {study['xi_b_se']:g})"
+
+
+def test_a_run_interrupted_during_the_cave_draw_resumes_to_identical_outputs(ci_root, tmp_path):
+    """Ctrl-C (SIGINT to the whole process group, as a terminal sends it) while LIGGGHTS draws the
+    sector, then the same command again: it finishes, and every PSD and element table is byte for
+    byte the one of the uninterrupted run."""
+    import filecmp
+    import os
+    import signal
+    import time
+
+    root = repo_copy(tmp_path / "repo")
+    command = [*SNAKEMAKE, "--cores", "2", "--configfile", CI]
+    process = subprocess.Popen(command, cwd=root, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                               text=True, start_new_session=True)  # fmt: skip
+    deadline = time.monotonic() + 600
+    while not any(
+        "cave draw: " in p.read_text() for p in (root / "logs" / "cave").glob("settle_*/draw_*.log")
+    ):
+        assert process.poll() is None and time.monotonic() < deadline, "the draw never started"
+        time.sleep(0.2)
+    os.killpg(process.pid, signal.SIGINT)
+    interrupted, _ = process.communicate(timeout=300)
+    assert process.returncode != 0, interrupted[-2000:]
+    assert not list((root / "results" / "cave").glob("settle_*/draw_*/draw.json")), "a cut draw was kept"
+    resumed = snakemake(root, "--cores", "2")
+    assert resumed.returncode == 0, resumed.stderr[-3000:]
+    compared = [
+        path.relative_to(ci_root)
+        for pattern in (
+            "results/ci/psd/*.csv",
+            "results/ci/cave/*.csv",
+            "results/cave/settle_*/draw_*/histories_*/*.csv",
+        )
+        for path in sorted(ci_root.glob(pattern))
+    ]
+    assert len(compared) > 20
+    different = [str(rel) for rel in compared if not filecmp.cmp(ci_root / rel, root / rel, shallow=False)]
+    assert not different

@@ -87,7 +87,16 @@ def _quads_to_mesh(quads: list[NDArray[np.float64]]) -> Mesh:
 
 def drawbell_floor(geometry: SectorGeometry, pillar_margin_m: float) -> Mesh:
     """The floor of the sector: four sloping faces per drawbell and the flat apex-pillar strips of
-    width ``pillar_margin_m`` along the cell edges (normals pointing up and in)."""
+    width ``pillar_margin_m`` along the cell edges (normals pointing up and in).
+
+    The mesh is *conforming*: every flat piece ends where its neighbours end (each cell's border is
+    four corner squares and four edge strips, the edge strips exactly as long as the slopes' top
+    edges), so no vertex lies inside another triangle's edge. LIGGGHTS 3.8 keeps a sphere's contact
+    with only one of two coplanar triangles that share a node; at a T-junction (a full-width strip
+    meeting two shorter ones) it dropped the face that carried the sphere and kept an edge contact,
+    and an element pressed onto the apex pillars sank through them and fell out of the box ("Lost
+    atoms"; a sphere pushed along such a strip fell through at once, and stayed at its equilibrium
+    height on the conforming layout — tests/cave/test_floor_mesh.py)."""
     quads = []
     d, h, m = geometry.drawbell_depth_m, 0.5 * geometry.opening_m, pillar_margin_m
     if not 0.0 < m < 0.5 * (min(geometry.spacing_x_m, geometry.spacing_y_m) - geometry.opening_m):
@@ -97,11 +106,14 @@ def drawbell_floor(geometry: SectorGeometry, pillar_margin_m: float) -> Mesh:
         p0, p1 = cy - 0.5 * geometry.spacing_y_m, cy + 0.5 * geometry.spacing_y_m
         x0, x1, y0, y1 = o0 + m, o1 - m, p0 + m, p1 - m
         a0, a1, b0, b1 = cx - h, cx + h, cy - h, cy + h
+        xs, ys = (o0, x0, x1, o1), (p0, y0, y1, p1)
         quads += [
-            _flat(o0, o1, p0, y0, d),
-            _flat(o0, o1, y1, p1, d),
-            _flat(o0, x0, y0, y1, d),
-            _flat(x1, o1, y0, y1, d),
+            _flat(xs[i], xs[i + 1], ys[j], ys[j + 1], d)
+            for i in range(3)
+            for j in range(3)
+            if (i, j) != (1, 1)
+        ]
+        quads += [
             np.array([[x0, y0, d], [a0, b0, 0.0], [a0, b1, 0.0], [x0, y1, d]]),  # west face
             np.array([[a1, b0, 0.0], [x1, y0, d], [x1, y1, d], [a1, b1, 0.0]]),  # east face
             np.array([[x0, y0, d], [x1, y0, d], [a1, b0, 0.0], [a0, b0, 0.0]]),  # south face

@@ -303,7 +303,8 @@ class HistoryAccumulator:
 
 
 def _dataset(group: h5py.Group, name: str, values: np.ndarray, unit: str) -> None:
-    dset = group.create_dataset(name, data=values, compression="gzip" if values.size > 4096 else None)
+    big = values.size > 4096
+    dset = group.create_dataset(name, data=values, compression="gzip" if big else None, shuffle=big)
     dset.attrs["units"] = unit
 
 

@@ -15,13 +15,26 @@ from pathlib import Path
 import numpy as np
 
 from cavefrag.cave import geometry as geo
+from cavefrag.cave.deck import (
+    DRAW_FILES,
+    MESH_FILES,
+    SETTLE_FILES,
+    TEMPLATE,
+    box_top_m,
+    deck_values,
+    fill_count,
+    write_element_files,
+)
 from cavefrag.cave.draw_log import read_draw_log
-from cavefrag.cave.setup import DRAW_FILES, MESH_FILES, SETTLE_FILES, TEMPLATE, CaveSetup, deck_values
+from cavefrag.cave.packing import DRAW_STREAM, SETTLE_STREAM
+from cavefrag.cave.progress import DrawProgress
+from cavefrag.cave.setup import CaveSetup
 from cavefrag.constants import STANDARD_GRAVITY_M_S2
 from cavefrag.liggghts.ave_time import read_ave_time
 from cavefrag.liggghts.decks import render_template, write_deck
 from cavefrag.liggghts.meshes import write_stl
 from cavefrag.liggghts.runner import run_liggghts
+from cavefrag.progress import ThermoProgress
 
 KE_TOLERANCE = 1.0e-6
 """At rest: kinetic energy below this fraction of m g H (the column's weight times its height)."""
@@ -48,7 +61,7 @@ def write_meshes(setup: CaveSetup, workdir: Path) -> dict[str, float]:
     """Floor (drawbells), gates and side walls as STL under ``workdir/meshes``; returns areas (m²)."""
     floor = geo.drawbell_floor(setup.geometry, setup.radius_large_m)
     gates = geo.gates(setup.geometry)
-    walls = geo.side_walls(setup.geometry, setup.geometry.top_m + 8.0 * setup.radius_large_m)
+    walls = geo.side_walls(setup.geometry, box_top_m(setup))  # the loose fill stands above the column
     for name, mesh in (("floor_mesh", floor), ("gate_mesh", gates), ("wall_mesh", walls)):
         write_stl(workdir / SETTLE_FILES[name], *mesh)
     return {
@@ -93,18 +106,31 @@ def check_settled(state: dict[str, float]) -> None:
         )
 
 
+def check_filled(filled: int, expected: int, log_path: str | Path) -> None:
+    """The deck read the whole fill (``read_data`` stops with an ERROR otherwise: a second check)."""
+    if filled != expected:
+        raise SettleError(f"the fill holds {filled} elements, {expected} were written (log: {log_path})")
+
+
 def run_settle(setup: CaveSetup, workdir: str | Path, log_path: str | Path, ranks: int = 1) -> dict:
     """Fill and settle the sector; writes ``settled.restart``; returns the rest state and run numbers."""
     workdir = Path(workdir)
     areas = write_meshes(setup, workdir)
+    layers = write_element_files(setup, workdir, SETTLE_STREAM)
     text = render_template(TEMPLATE, "settle", deck_values(setup, SETTLE_FILES))
     deck = write_deck(workdir / "settle.in", text)
-    result = run_liggghts(deck, workdir, log_path, ranks=ranks)
+    progress = ThermoProgress("cave settle", setup.settle_steps)
+    result = run_liggghts(deck, workdir, log_path, ranks=ranks, on_line=progress.line)
+    check_filled(int(result.marks["filled_atoms"]), fill_count(setup), log_path)
     state = settle_state(read_ave_time(workdir / SETTLE_FILES["settle_file"]), setup)
     g = setup.geometry
     state.update(
         elements=int(result.marks["settled_atoms"]),
         expected_elements=setup.expected_elements(),
+        fill_elements=int(result.marks["filled_atoms"]),
+        top_up_layers=int(result.marks["settle_layers"]),
+        trimmed_elements=int(float(result.marks["trimmed_atoms"])),
+        top_up_layers_written=layers,
         overburden_pa=state["weight_n"] / g.footprint_m2,
         base_stress_pa=state["base_force_n"] / g.footprint_m2,
         wall_share=state["wall_force_n"] / state["weight_n"],
@@ -132,11 +158,15 @@ def run_draw(
         if settle_dir.resolve() != workdir.resolve():
             (workdir / name).parent.mkdir(parents=True, exist_ok=True)
             shutil.copyfile(settle_dir / name, workdir / name)
-    for folder in ("frames", "drawn"):
+    for folder in ("frames", "drawn", "top_up"):
         for old in (workdir / folder).glob("*"):
             old.unlink()
+    layers = write_element_files(setup, workdir, DRAW_STREAM)
     deck = write_deck(workdir / "draw.in", render_template(TEMPLATE, "draw", deck_values(setup, DRAW_FILES)))
-    result = run_liggghts(deck, workdir, log_path, ranks=ranks, output_dirs=("frames", "drawn"))
+    progress = DrawProgress(setup.draw_months, setup.event_steps)
+    result = run_liggghts(
+        deck, workdir, log_path, ranks=ranks, output_dirs=("frames", "drawn"), on_line=progress.line
+    )
     marks = result.marks
     log = read_draw_log(workdir / "drawn", setup.rates_kg_per_month)
     drawn = log.table.groupby("drawpoint")["mass_kg"].sum()
@@ -151,6 +181,8 @@ def run_draw(
             float(drawn.get(k, 0.0)) / rate for k, rate in enumerate(setup.rates_kg_per_month)
         ],
         "remaining_elements": int(marks["remaining_atoms"]),
+        "top_up_layers": int(marks["draw_layers"]),
+        "top_up_layers_written": layers,
         "wall_time_s": result.wall_time_s,
         "atom_steps_per_s": result.atom_steps_per_s,
     }

@@ -12,28 +12,27 @@ it draws down (``fix insert/pack`` topping up a layer under the column top).
 from __future__ import annotations
 
 import dataclasses
+import hashlib
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from cavefrag.cave.geometry import SectorGeometry
+from cavefrag.cave.packing import mean_element_volume_m3
 from cavefrag.comminution.energy import bulk_density
 from cavefrag.config import config_hash
-from cavefrag.constants import STANDARD_GRAVITY_M_S2
-from cavefrag.liggghts.decks import Choice, DeckPath, Records, SlotValue
 from cavefrag.liggghts.timestep import (
-    DECK_CHECK_SLACK,
     check_timestep,
     damping_ratio,
     linear_contact_time_s,
     rayleigh_time_s,
 )
-from cavefrag.shear_cell.setup import distinct_primes
+from cavefrag.resources import TEMPLATE_DIR, repository_file
 
-TEMPLATE = "cave_sector.in"
 BOUNDARIES = ("periodic", "walls")
 HANG_UP_IDLE_S = 600.0
 """DEM time (s) with no element drawn at any drawpoint after which the draw is a hang-up. Flow through
@@ -46,13 +45,11 @@ MIN_OPENING_DIAMETERS = 3.0
 """The DEM opening is at least this many largest-element diameters: material elements arch over a
 narrower opening and the draw stops (a 4.5 m opening is 1.3 diameters of 1.7 m radius elements)."""
 DAYS_PER_MONTH = 365.25 / 12.0
+"""A month of draw is a twelfth of a Julian year (30.44 days)."""
 SETTLE_DRAG_TIME_S = 1.0
 """Time scale m/γ of the viscous drag that damps the fill while it settles (removed for the last quarter)."""
 TOP_UP_EVERY_S = 0.5
-"""DEM time between top-ups of the column by caved rock entering at the top."""
-FILL_FRACTION = 0.5
-"""Solid fraction of the loose fill, taller than the column: it settles to about the column height."""
-"""A month of draw is a twelfth of a Julian year (30.44 days)."""
+"""DEM time between the settle's checks for a top-up layer (the draw checks after every event)."""
 
 FRAME_COLUMNS = (
     "id",
@@ -94,11 +91,27 @@ def _select(cfg: Mapping[str, Any], keys: Mapping[str, tuple[str, ...]]) -> dict
 
 
 def settle_params(cfg: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
-    """The settle's values of a validated config: ``{section: {key: value}}`` (MPI ranks left out:
-    they change the speed, not the result)."""
-    params = _select(cfg, SETTLE_CONFIG_KEYS)
-    params["cave"]["dem"] = {k: v for k, v in params["cave"]["dem"].items() if k != "ranks"}
-    return params
+    """The settle's values of a validated config: ``{section: {key: value}}``. They include the MPI
+    ranks (``cave.dem.ranks``): the fill is the same at any rank count (:mod:`cavefrag.cave.packing`),
+    but the floating-point sums of the forces, and so the trajectories, change with the decomposition."""
+    return _select(cfg, SETTLE_CONFIG_KEYS)
+
+
+DECK_SOURCES = (
+    TEMPLATE_DIR / "cave_sector.in",
+    Path(__file__).with_name("packing.py"),
+    Path(__file__).with_name("deck.py"),
+)
+"""The deck template and the modules that write its slot values and the element files it reads: their
+text is part of every cave DEM key, so a change of the deck re-runs the DEM."""
+
+
+def deck_fingerprint() -> str:
+    """SHA-256 of :data:`DECK_SOURCES` (in order)."""
+    digest = hashlib.sha256()
+    for path in DECK_SOURCES:
+        digest.update(repository_file(path).read_bytes())
+    return digest.hexdigest()
 
 
 def draw_params(cfg: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
@@ -121,7 +134,7 @@ class CaveDemKeys:
 
     @property
     def settle_hash(self) -> str:
-        return config_hash(self.settle)
+        return config_hash({"values": self.settle, "deck": deck_fingerprint()})
 
     @property
     def draw_hash(self) -> str:
@@ -174,6 +187,14 @@ class CaveSetup:
         radius = sector["element_radius_m"]
         largest = 2.0 * radius * (1.0 + sector["radius_spread"])
         opening = max(sector["opening_m"], MIN_OPENING_DIAMETERS * largest)
+        spacing = min(sector["spacing_x_m"], sector["spacing_y_m"])
+        if opening > sector["opening_m"] and opening >= spacing:
+            raise ValueError(
+                f"config key 'cave.sector.element_radius_m' = {radius!r}: the DEM opening must be at least "
+                f"{MIN_OPENING_DIAMETERS:g} largest-element diameters ({opening:.3g} m, for the opening_m of "
+                f"{sector['opening_m']:.3g} m), which does not fit the drawpoint spacing of {spacing:.3g} m; "
+                "use smaller elements or a wider spacing"
+            )
         geometry = SectorGeometry(
             **{f.name: sector[f.name] for f in dataclasses.fields(SectorGeometry) if f.name != "opening_m"},
             opening_m=opening,
@@ -291,12 +312,8 @@ class CaveSetup:
 
     @property
     def mean_element_volume_m3(self) -> float:
-        return 0.5 * sum(4.0 / 3.0 * math.pi * r**3 for r in (self.radius_small_m, self.radius_large_m))
-
-    def fill_height_m(self, fraction: float) -> float:
-        """Height of a loose fill at solid ``fraction`` holding the settled sector's elements."""
-        volume = self.expected_elements() * self.mean_element_volume_m3
-        return volume / (fraction * self.geometry.footprint_m2)
+        """Mean element volume: half of the elements of each radius (:mod:`cavefrag.cave.packing`)."""
+        return mean_element_volume_m3(self.radius_small_m, self.radius_large_m)
 
     def max_events(self) -> int:
         """Upper bound of extraction events for the draw (the deck stops at the final month)."""
@@ -328,88 +345,6 @@ def drawpoint_zones(setup: CaveSetup) -> list[DrawpointZone]:
         DrawpointZone(k, *map(float, box), rate)
         for k, (box, rate) in enumerate(zip(boxes, setup.rates_kg_per_month, strict=True))
     ]
-
-
-MESH_FILES = {
-    "floor_mesh": "meshes/floor.stl",
-    "gate_mesh": "meshes/gates.stl",
-    "wall_mesh": "meshes/walls.stl",
-}
-SETTLE_FILES = {**MESH_FILES, "restart_file": "settled.restart", "settle_file": "settle.txt"}
-DRAW_FILES = {
-    **MESH_FILES,
-    "restart_file": "settled.restart",  # copied from the settle folder with the meshes
-    "frame_dump": "frames/frame_*.bin",
-    "drawn_prefix": "drawn/dp",
-    "drawn_restart_file": "drawn.restart",
-}
-
-
-def deck_values(setup: CaveSetup, files: Mapping[str, str]) -> dict[str, SlotValue]:
-    """Slot values of the cave deck (numbers, fixed choices and safe paths only)."""
-    g = setup.geometry
-    r_large = setup.radius_large_m
-    top = g.top_m
-    top_layer = 4.0 * r_large
-    seeds = distinct_primes(setup.seed, 5)
-    zones = drawpoint_zones(setup)
-    values: dict[str, SlotValue] = {
-        "boundary_x": Choice("p" if setup.boundary == "periodic" else "f", ("p", "f")),
-        "walls": int(setup.boundary == "walls"),
-        "length_x_m": g.length_x_m,
-        "length_y_m": g.length_y_m,
-        "box_bottom_m": -2.0 * r_large,
-        "box_top_m": g.drawbell_depth_m + 2.0 * r_large + setup.fill_height_m(FILL_FRACTION),
-        "skin_m": 0.3 * setup.element_radius_m,
-        "kn_n_per_m": setup.kn_n_per_m,
-        "kt_n_per_m": setup.kt_n_per_m,
-        "gamman_per_s": setup.gamman_per_s,
-        "youngs_modulus_pa": setup.youngs_modulus_pa,
-        "poisson_ratio": setup.poisson_ratio,
-        "restitution": setup.restitution,
-        "friction": setup.friction,
-        "rolling_friction": setup.rolling_friction,
-        "timestep_s": setup.timestep_s,
-        "rayleigh_fraction": setup.rayleigh_fraction * DECK_CHECK_SLACK,
-        "gravity_m_s2": STANDARD_GRAVITY_M_S2,
-        "density_kg_m3": setup.density_kg_m3,
-        "radius_small_m": setup.radius_small_m,
-        "radius_large_m": r_large,
-        "seed_small": seeds[0],
-        "seed_large": seeds[1],
-        "seed_distribution": seeds[2],
-        "seed_fill": seeds[3],
-        "seed_top": seeds[4],
-        "fill_bottom_m": g.drawbell_depth_m + r_large,
-        "fill_top_m": g.drawbell_depth_m + r_large + setup.fill_height_m(FILL_FRACTION),
-        "fill_fraction": FILL_FRACTION,
-        "top_layer_bottom_m": top - top_layer,
-        "top_m": top,
-        "top_up_fraction": 0.45,
-        "top_up_every": math.ceil(TOP_UP_EVERY_S / setup.timestep_s),
-        "settle_fill_steps": setup.settle_steps // 2,
-        "settle_damp_steps": setup.settle_steps // 4,
-        "settle_rest_steps": setup.settle_steps - setup.settle_steps // 2 - setup.settle_steps // 4,
-        "settle_drag_n_s_per_m": setup.element_mass_kg(setup.element_radius_m) / SETTLE_DRAG_TIME_S,
-        "thermo_every": 10 * max(setup.settle_steps // 200, 10),
-        "average_count": max(setup.settle_steps // 200, 10),
-        "event_steps": setup.event_steps,
-        "sample_every_steps": setup.event_steps * setup.sample_every_events,
-        "max_events": setup.max_events(),
-        "hang_up_idle_events": setup.hang_up_idle_events(),
-        "total_rate_kg_per_month": setup.total_rate_kg_per_month,
-        "draw_months": setup.draw_months,
-        "extraction_bottom_m": -r_large,
-        "extraction_top_m": setup.extraction_height_m,
-        "zones": Records(
-            tuple(
-                {"k": z.index, "x0": z.x0, "x1": z.x1, "y0": z.y0, "y1": z.y1, "rate": z.rate_kg_per_month}
-                for z in zones
-            )
-        ),
-    }
-    values.update({name: DeckPath(path) for name, path in files.items()})
-    return values
 
 
 def air_gap_at(months: np.ndarray, air_gap_m: float, table: Mapping[str, Any] | None) -> np.ndarray:

@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import io
+from collections.abc import Iterator
 from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import BinaryIO
 
 import numpy as np
 import pandas as pd
@@ -17,6 +19,9 @@ from cavefrag.liggghts.dump_frame import DumpFrame, FrameError, StrPath, frame_l
 # LIGGGHTS prints NaN as "nan" or "-nan"; pandas must not treat anything else (e.g. empty fields) as NaN
 _NAN_TOKENS = ["nan", "-nan", "NaN", "-NaN"]
 _ITEM = b"ITEM:"
+_HEADER_LINES = 9  # TIMESTEP, step, NUMBER OF ..., n, BOX BOUNDS, 3 box lines, ATOMS/ENTRIES
+READ_CHUNK_BYTES = 1 << 20
+"""Bytes :func:`iter_text_dump` reads from the file at a time (more while a frame does not fit)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -221,13 +226,15 @@ def _row_problem(block: bytes, n_columns: int, first_line: int) -> str:
     return f"row {row} (line {first_line + row} of the file) has {counts[row]} fields, expected {n_columns}"
 
 
-def _parse_frame(buf: bytes, header: _TextHeader) -> NDArray[np.float64]:
-    """Parse one frame's numeric block, as a FrameError on any problem."""
+def _parse_frame(buf: bytes, header: _TextHeader, lines_before: int = 0) -> NDArray[np.float64]:
+    """Parse one frame's numeric block, as a FrameError on any problem.
+
+    ``lines_before``: lines of the file before ``buf`` (for the line numbers in error messages)."""
     block = buf[header.start : header.stop]
     try:
         data = _parse_numbers(block, len(header.columns))
     except ValueError as exc:
-        first_line = buf.count(b"\n", 0, header.start) + 1
+        first_line = lines_before + buf.count(b"\n", 0, header.start) + 1
         problem = _row_problem(block, len(header.columns), first_line)
         raise FrameError(
             problem or f"bad data rows from line {first_line} of the file: {str(exc).strip()}"
@@ -279,7 +286,8 @@ def read_text_dump(path: StrPath) -> list[DumpFrame]:
     malformed file (missing or bad header lines, fewer or more rows than the header says, a row with a
     wrong number of fields or a non-numeric field) raises ValueError naming the file, frame and step.
     Vectorised: the numeric blocks of consecutive frames with equal columns go through one call of the
-    pandas C parser.
+    pandas C parser. The whole file and all its frames are in memory: :func:`iter_text_dump` gives the
+    same frames one at a time.
     """
     path = Path(path)
     buf = path.read_bytes()
@@ -290,6 +298,99 @@ def read_text_dump(path: StrPath) -> list[DumpFrame]:
         for header, data in zip(headers[first:stop], arrays, strict=True):
             frames.append(DumpFrame(header.step, header.box_m, header.columns, data, header.tilt))
     return frames
+
+
+class _TextWindow:
+    """The bytes of a text dump from the start of the current frame on, read from the file as needed."""
+
+    def __init__(self, handle: BinaryIO, chunk_bytes: int) -> None:
+        self.handle, self.chunk_bytes = handle, chunk_bytes
+        self.buf = b""
+        self.lines_before = 0  # lines of the file before buf
+        self.eof = False
+
+    def more(self) -> bool:
+        """Append the next bytes of the file (at least as many as are held: amortised linear for a
+        large frame); False at the end of the file."""
+        if self.eof:
+            return False
+        data = self.handle.read(max(self.chunk_bytes, len(self.buf)))
+        if not data:
+            self.eof = True
+            return False
+        self.buf += data
+        return True
+
+    def has_lines(self, n_lines: int) -> bool:
+        """Whether ``buf`` holds ``n_lines`` complete lines."""
+        pos = 0
+        for _ in range(n_lines):
+            pos = self.buf.find(b"\n", pos) + 1
+            if pos == 0:
+                return False
+        return True
+
+    def find_item(self, start: int) -> int:
+        """Offset of the first ``ITEM:`` at or after ``start`` (reading on as needed), -1 if none."""
+        search = start
+        while (stop := self.buf.find(_ITEM, search)) < 0:
+            search = max(start, len(self.buf) - len(_ITEM) + 1)
+            if not self.more():
+                return -1
+        return stop
+
+    def drop(self, n_bytes: int, n_lines: int) -> None:
+        """Forget the first ``n_bytes`` bytes (a checked frame of ``n_lines`` lines)."""
+        self.buf = self.buf[n_bytes:]
+        self.lines_before += n_lines
+
+
+def _window_frame(window: _TextWindow, path: Path, index: int) -> tuple[DumpFrame, _TextHeader]:
+    """Read, check and parse the frame at the start of ``window`` (its bytes stay in the window)."""
+    while not window.has_lines(_HEADER_LINES) and window.more():
+        pass
+    buf = window.buf
+    try:
+        header, start = _parse_text_header(buf, 0)
+        stop = window.find_item(start)
+        buf = window.buf
+        header = replace(header, stop=len(buf) if stop < 0 else stop)
+        _check_block(buf, header)
+    except FrameError as exc:
+        raise ValueError(f"{frame_label(path, index, _text_step_at(window.buf, 0))}: {exc}") from None
+    try:
+        data = _parse_frame(buf, header, window.lines_before)
+    except FrameError as exc:
+        raise ValueError(f"{frame_label(path, index, header.step)}: {exc}") from None
+    return DumpFrame(header.step, header.box_m, header.columns, data, header.tilt), header
+
+
+def _text_frames(path: Path, chunk_bytes: int) -> Iterator[DumpFrame]:
+    with path.open("rb") as handle:
+        window = _TextWindow(handle, chunk_bytes)
+        index = 0
+        while window.buf or window.more():
+            frame, header = _window_frame(window, path, index)
+            window.drop(header.stop, _HEADER_LINES + header.n_rows)
+            yield frame
+            index += 1
+
+
+def iter_text_dump(path: StrPath, chunk_bytes: int = READ_CHUNK_BYTES) -> Iterator[DumpFrame]:
+    """The frames of a LIGGGHTS/LAMMPS text dump (``dump custom`` or ``dump local``), lazily, in file order.
+
+    The file is read ``chunk_bytes`` at a time as the iterator advances, and each frame's block is
+    parsed on its own (pandas C parser), so about one frame of text and its array are in memory. The
+    frames are those of :func:`read_text_dump`, value for value, with the same checks and messages; an
+    error in a frame is raised when the iterator reaches it, after the frames before it have been
+    returned (:func:`read_text_dump` checks every header before parsing any block, so in a file with
+    several faults the two may name different ones). A missing file raises at the call.
+    """
+    path = Path(path)
+    path.stat()  # a missing file fails here, not at the first frame
+    if chunk_bytes < 1:
+        raise ValueError(f"chunk_bytes must be positive, got {chunk_bytes}")
+    return _text_frames(path, chunk_bytes)
 
 
 # -------------------------------------------------------------------------------------------- binary

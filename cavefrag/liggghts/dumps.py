@@ -31,26 +31,31 @@ running serially): ``post/atoms_*_%.bin`` -> ``post/atoms_1000_0.bin``, ``post/a
 
 Frames of one step found in several files (per-rank output) are merged by :func:`read_dump`.
 
-Reading is vectorised: a text file is read whole, the frame headers are located with ``bytes.find``
-(a loop over frames, not rows), the row count of every frame is checked by counting newlines, and the
-numeric blocks of consecutive frames with the same columns are parsed by one call of the pandas C
-parser (single-space separated as LIGGGHTS writes it; any whitespace as a fallback). A binary file is
-memory-mapped and each rank's chunk is taken with ``np.frombuffer``.
+Reading is vectorised: the frame headers are located with ``bytes.find`` (a loop over frames, not
+rows), the row count of every frame is checked by counting newlines, and numeric blocks are parsed by
+the pandas C parser (single-space separated as LIGGGHTS writes it; any whitespace as a fallback).
+:func:`read_text_dump` reads a text file whole and parses the blocks of consecutive frames with the same
+columns in one call; a binary file is read frame by frame, each rank's chunk straight into an array.
+
+Streaming (DESIGN §12): :func:`iter_text_dump`, :func:`iter_binary_dump` and :func:`iter_dump_file`
+return the same frames lazily, reading the file as the iterator advances, so a reader that keeps only
+what it needs of each frame holds one frame in memory at a time, however long the run; the ``read_*``
+functions return lists of all frames.
 """
 
 from __future__ import annotations
 
 import re
 from collections import Counter
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Iterator, Sequence
 from os import PathLike
 from pathlib import Path
 
 import numpy as np
 
-from cavefrag.liggghts.dump_binary import read_binary_dump
+from cavefrag.liggghts.dump_binary import iter_binary_dump, read_binary_dump
 from cavefrag.liggghts.dump_frame import BINARY_SUFFIX, DumpFrame, StrPath, frame_label
-from cavefrag.liggghts.dump_text import read_text_dump
+from cavefrag.liggghts.dump_text import iter_text_dump, read_text_dump
 
 
 def _as_paths(paths: StrPath | Iterable[StrPath]) -> list[Path]:
@@ -64,6 +69,17 @@ def is_binary_dump(path: StrPath) -> bool:
     return Path(path).suffix == BINARY_SUFFIX
 
 
+def _checked_columns(
+    frames: Iterable[DumpFrame], path: Path, columns: tuple[str, ...]
+) -> Iterator[DumpFrame]:
+    for index, frame in enumerate(frames):
+        if frame.columns != columns:
+            raise ValueError(
+                f"{frame_label(path, index, frame.step)}: columns {frame.columns} differ from {columns}"
+            )
+        yield frame
+
+
 def read_dump_file(path: StrPath, columns: Sequence[str] | None = None) -> list[DumpFrame]:
     """Frames of one dump file, text or binary by suffix; ``columns`` is required for ``.bin`` files.
 
@@ -75,14 +91,19 @@ def read_dump_file(path: StrPath, columns: Sequence[str] | None = None) -> list[
             raise ValueError(f"{path}: a binary dump has no column names; pass columns=")
         return read_binary_dump(path, columns)
     frames = read_text_dump(path)
-    if columns is not None:
-        for index, frame in enumerate(frames):
-            if frame.columns != tuple(columns):
-                raise ValueError(
-                    f"{frame_label(path, index, frame.step)}: columns {frame.columns} "
-                    f"differ from {tuple(columns)}"
-                )
-    return frames
+    return frames if columns is None else list(_checked_columns(frames, path, tuple(columns)))
+
+
+def iter_dump_file(path: StrPath, columns: Sequence[str] | None = None) -> Iterator[DumpFrame]:
+    """The frames of :func:`read_dump_file`, lazily (:func:`iter_text_dump`, :func:`iter_binary_dump`):
+    the file is read as the iterator advances and an error is raised when it reaches the bad frame."""
+    path = Path(path)
+    if is_binary_dump(path):
+        if columns is None:
+            raise ValueError(f"{path}: a binary dump has no column names; pass columns=")
+        return iter_binary_dump(path, columns)
+    frames = iter_text_dump(path)
+    return frames if columns is None else _checked_columns(frames, path, tuple(columns))
 
 
 def _sort_by_id(frame: DumpFrame, sources: list[Path]) -> DumpFrame:

@@ -20,7 +20,7 @@ import re
 import shutil
 import subprocess
 import time
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -85,7 +85,9 @@ def mpi_launcher(launcher: str) -> Iterator[str]:
         _LAUNCHER.reset(token)
 
 
-def job_launch(threads: int, tasks: int | None = None, mpi: str | None = None) -> tuple[int, str]:
+def job_launch(
+    threads: int, tasks: int | None = None, mpi: str | None = None, keyed: tuple[str, int] | None = None
+) -> tuple[int, str]:
     """MPI ranks and launcher of a workflow job from its ``threads`` and ``resources`` (tasks, mpi).
 
     With ``mpi = "srun"`` the ranks are ``tasks``: the SLURM allocation holds that many tasks, and
@@ -93,7 +95,24 @@ def job_launch(threads: int, tasks: int | None = None, mpi: str | None = None) -
     no ``mpi`` resource: a 1-rank run) the ranks are the job's threads, which Snakemake caps at
     ``--cores`` on a workstation. ``tasks`` > 1 without ``mpi`` is refused: the run would
     silently use one rank of a many-task allocation.
+
+    ``keyed = (config key, ranks)``: the rank count the run's results are keyed by (a run differs
+    in its last digits with the rank count, so the cache key holds it); a job that would run on
+    another count is refused, naming the key.
     """
+    ranks, launcher = _job_launch(threads, tasks, mpi)
+    if keyed is not None and ranks != keyed[1]:
+        key, wanted = keyed
+        raise ValueError(
+            f"config key '{key}' = {wanted}, but this job got {ranks} MPI rank(s) (--cores caps a "
+            f"job's threads): its results are keyed by {wanted} ranks, because the DEM's floating-point "
+            f"sums, and so its trajectories, change with the rank count; set {key}: {ranks} or give "
+            f"--cores {wanted}"
+        )
+    return ranks, launcher
+
+
+def _job_launch(threads: int, tasks: int | None, mpi: str | None) -> tuple[int, str]:
     if mpi is None:
         if tasks is not None and check_ranks(tasks) > 1:  # profiles/slurm's mpi saw threads = 1
             raise ValueError(
@@ -134,7 +153,7 @@ def liggghts_command(
     mpirun = shutil.which("mpirun")
     if mpirun is None:
         raise LiggghtsError("mpirun is not on PATH (Debian package openmpi-bin)")
-    return [mpirun, "--allow-run-as-root", "--bind-to", "none", "-np", str(ranks), *core]
+    return [mpirun, "--allow-run-as-root", "--oversubscribe", "--bind-to", "none", "-np", str(ranks), *core]
 
 
 def run_liggghts(
@@ -145,11 +164,13 @@ def run_liggghts(
     output_dirs: Sequence[str | Path] = (),
     timeout_s: float | None = None,
     launcher: str | None = None,
+    on_line: Callable[[str], object] | None = None,
 ) -> RunResult:
     """Run ``deck`` in ``workdir``; raise :class:`LiggghtsError` with the ERROR line on failure.
 
     ``launcher`` (when ranks > 1): one of :data:`LAUNCHERS`; None takes the one set by
-    :func:`mpi_launcher`, ``mpirun`` outside such a block."""
+    :func:`mpi_launcher`, ``mpirun`` outside such a block. ``on_line`` is called with every
+    screen line as it arrives (progress reports)."""
     workdir = Path(workdir).resolve()
     log_path = Path(log_path).resolve()
     log_path.parent.mkdir(parents=True, exist_ok=True)
@@ -175,6 +196,8 @@ def run_liggghts(
         continuation = 0
         for line in process.stdout:
             screen.write(line)
+            if on_line is not None:
+                on_line(line)
             if line.startswith(SIGNAL_CAUGHT):
                 error_lines.append(
                     "stopped by SIGINT/SIGTERM (LIGGGHTS then writes a forced restart and exits as if done): "
@@ -186,7 +209,9 @@ def run_liggghts(
             elif continuation and line.startswith(" "):
                 error_lines[-1] += " " + line.strip()
                 continuation -= 1
-            elif line.startswith(("Step", "CAVEFRAG", "Loop time")):
+            elif line.startswith(("Step", "CAVEFRAG", "Loop time")) and not line.startswith(
+                "CAVEFRAG progress"
+            ):
                 LOG.info("liggghts: %s", line.rstrip())
         try:
             returncode = process.wait(timeout=timeout_s)

@@ -8,7 +8,8 @@ P_c Δt; plate particles are not in the ensemble (DESIGN §6).
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+import itertools
+from collections.abc import Container, Iterable, Iterator, Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -90,9 +91,55 @@ def _sorted_by_id(frame: DumpFrame) -> DumpFrame:
     return DumpFrame(frame.step, frame.box_m, frame.columns, frame.data[order])
 
 
+def _in_step_order(frames: Iterable[DumpFrame], what: str, start_step: int) -> Iterator[DumpFrame]:
+    """The frames of ``frames`` after ``start_step``; every frame must come after the one before it."""
+    previous: int | None = None
+    for frame in frames:
+        if previous is not None and frame.step <= previous:
+            raise ValueError(
+                f"{what} dump: step {frame.step} after step {previous} (frames must come in increasing "
+                "step order)"
+            )
+        previous = frame.step
+        if frame.step > start_step:
+            yield frame
+
+
+def _common_frames(
+    atom_frames: Iterable[DumpFrame],
+    contact_frames: Iterable[DumpFrame],
+    stress_steps: Container[int],
+    start_step: int,
+) -> Iterator[tuple[DumpFrame, DumpFrame]]:
+    """(atoms sorted by id, contacts) of each step after ``start_step`` found in both dumps and in
+    ``stress_steps``, in step order: a merge of the two streams, holding one frame of each. Both are
+    consumed to their end, so a reader's checks (truncation, columns) run on every frame."""
+    atoms = _in_step_order(atom_frames, "atom", start_step)
+    contacts = _in_step_order(contact_frames, "contact", start_step)
+    a, c = next(atoms, None), next(contacts, None)
+    while a is not None and c is not None:
+        if a.step < c.step:
+            a = next(atoms, None)
+        elif c.step < a.step:
+            c = next(contacts, None)
+        else:
+            if a.step in stress_steps:
+                yield _sorted_by_id(a), c
+            a, c = next(atoms, None), next(contacts, None)
+    for _ in atoms:
+        pass
+    for _ in contacts:
+        pass
+
+
+def _first_rows(values: NDArray[np.float64], n_rows: int) -> NDArray[np.float64]:
+    """``values`` itself if it has ``n_rows`` rows, else a view of its first ``n_rows`` (no copy)."""
+    return values if values.shape[0] == n_rows else values[:n_rows]
+
+
 def shear_history(
-    atom_frames: list[DumpFrame],
-    contact_frames: list[DumpFrame],
+    atom_frames: Iterable[DumpFrame],
+    contact_frames: Iterable[DumpFrame],
     stress_rows: NDArray[np.float64],
     energy_rows: NDArray[np.float64],
     setup: ShearCellSetup,
@@ -100,49 +147,55 @@ def shear_history(
 ) -> ShearHistory:
     """Combine the shear run's dumps and logs into per-sample histories (see :class:`ShearHistory`).
 
-    ``stress_rows`` are the ``fix ave/time`` rows (step, σ_N, τ, gap, v_z) averaged over each sample
-    interval, ``energy_rows`` (step, KE, rotational KE) at the samples; ``start_step`` is the step
-    the shear stage started from (the restart's): samples at or before it are dropped.
+    ``atom_frames`` and ``contact_frames`` are consumed once, in step order (each in increasing step
+    order, as LIGGGHTS writes them; lazy iterators such as :func:`cavefrag.liggghts.dumps.iter_binary_dump`
+    keep one frame of each in memory; DESIGN §12). The samples are the steps after ``start_step``
+    (the step the shear stage started from, the restart's) that are in both dumps and in
+    ``stress_rows``, the ``fix ave/time`` rows (step, σ_N, τ, gap, v_z) averaged over each sample
+    interval; ``energy_rows`` (step, KE, rotational KE) at the samples (NaN kinetic energy for a
+    sample without one). Only the history's arrays grow with the run: ``slip_work_j`` is allocated
+    for one sample per stress row after ``start_step`` (pages of samples that never come are not
+    touched) and cut to the samples found.
     """
-    atoms_by_step = {f.step: _sorted_by_id(f) for f in atom_frames}
     stress_by_step = {int(r[0]): r for r in stress_rows}
     energy_by_step = {int(r[0]): r for r in energy_rows}
-    steps = sorted(
-        f.step
-        for f in contact_frames
-        if f.step > start_step and f.step in atoms_by_step and f.step in stress_by_step
-    )
-    if len(steps) < 3:
-        raise ValueError(f"need at least 3 common samples of atoms, contacts and stresses, got {len(steps)}")
-    contacts_by_step = {f.step: f for f in contact_frames}
-    first = atoms_by_step[steps[0]]
+    pairs = _common_frames(atom_frames, contact_frames, stress_by_step, start_step)
+    head = list(itertools.islice(pairs, 3))
+    if len(head) < 3:
+        raise ValueError(f"need at least 3 common samples of atoms, contacts and stresses, got {len(head)}")
+    first = head[0][0]
     sample_rows = first.column("type").astype(int) == SAMPLE_TYPE
     particle_id = first.column("id").astype(np.int64)[sample_rows]
-    step_arr = np.asarray(steps, dtype=np.int64)
-    interval_s = np.diff(np.concatenate([[start_step], step_arr])) * setup.timestep_s
-    area = setup.length_x_m * setup.length_y_m
-    n_s, n_p = len(steps), particle_id.size
-    slip_work = np.zeros((n_s, n_p))
-    slip_total, damping, elastic, kinetic = (np.zeros(n_s) for _ in range(4))
-    for k, step in enumerate(steps):
-        atoms = atoms_by_step[step]
+    n_max, n_p = sum(step > start_step for step in stress_by_step), particle_id.size
+    slip_work = np.zeros((n_max, n_p))
+    slip_total, damping, elastic, kinetic = (np.zeros(n_max) for _ in range(4))
+    steps: list[int] = []
+    previous, last = start_step, first
+    for k, (atoms, contacts) in enumerate(itertools.chain(head, pairs)):
+        step = atoms.step
         if not np.array_equal(atoms.column("id").astype(np.int64)[sample_rows], particle_id):
             raise ValueError(f"atom dump at step {step}: particles changed (dump_modify sort id expected)")
-        sample = slip_sample(atoms, contacts_by_step[step], setup)
+        interval = (step - previous) * setup.timestep_s
+        sample = slip_sample(atoms, contacts, setup)
         per_atom = np.zeros(atoms.n_rows)
-        half = 0.5 * sample.power_w * interval_s[k]
+        half = 0.5 * sample.power_w * interval
         np.add.at(per_atom, sample.i, half)
         np.add.at(per_atom, sample.j, half)
         slip_work[k] = per_atom[sample_rows]
-        slip_total[k] = sample.power_w.sum() * interval_s[k]
-        damping[k] = sample.damping_power_w.sum() * interval_s[k]
+        slip_total[k] = sample.power_w.sum() * interval
+        damping[k] = sample.damping_power_w.sum() * interval
         elastic[k] = sample.elastic_energy_j.sum()
         kinetic[k] = energy_by_step[step][1:3].sum() if step in energy_by_step else np.nan
+        steps.append(step)
+        previous, last = step, atoms
+    n_s = len(steps)
+    step_arr = np.asarray(steps, dtype=np.int64)
+    interval_s = np.diff(np.concatenate([[start_step], step_arr])) * setup.timestep_s
+    area = setup.length_x_m * setup.length_y_m
     stress = np.array([stress_by_step[s] for s in steps])
     travel = setup.plate_speed_m_s * setup.timestep_s * (step_arr - start_step)
     strain_increment = np.diff(np.concatenate([[0.0], travel])) / stress[:, 3]
     z_first = first.column("z")[sample_rows]
-    last = atoms_by_step[steps[-1]]
     z_last = last.column("z")[sample_rows]
     masses = first.column("mass")[sample_rows]
     return ShearHistory(
@@ -155,11 +208,11 @@ def shear_history(
         particle_id=particle_id,
         radius_m=first.column("radius")[sample_rows],
         mass_kg=masses,
-        slip_work_j=slip_work,
-        slip_total_j=slip_total,
-        damping_j=damping,
-        elastic_j=elastic,
-        kinetic_j=kinetic,
+        slip_work_j=_first_rows(slip_work, n_s),
+        slip_total_j=_first_rows(slip_total, n_s),
+        damping_j=_first_rows(damping, n_s),
+        elastic_j=_first_rows(elastic, n_s),
+        kinetic_j=_first_rows(kinetic, n_s),
         plate_work_j=-stress[:, 2] * area * setup.plate_speed_m_s * interval_s,
         plate_normal_work_j=-stress[:, 1] * area * stress[:, 4] * interval_s,
         gravity_work_j=float(np.sum(masses * STANDARD_GRAVITY_M_S2 * (z_first - z_last))),

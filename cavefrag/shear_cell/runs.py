@@ -13,6 +13,7 @@ Binary dumps have no header: the rendered deck's dump lines are checked against 
 from __future__ import annotations
 
 import re
+from collections.abc import Iterable, Iterator
 from pathlib import Path
 
 import numpy as np
@@ -20,6 +21,7 @@ from numpy.typing import NDArray
 
 from cavefrag.liggghts.ave_time import read_ave_time
 from cavefrag.liggghts.dumps import DumpFrame
+from cavefrag.progress import ThermoProgress
 from cavefrag.shear_cell.history import ShearHistory, shear_history
 from cavefrag.shear_cell.setup import (
     ATOM_COLUMNS,
@@ -173,48 +175,46 @@ def run_shear(
     text = render_template(TEMPLATE, "shear", values)
     check_dump_columns(text)
     deck = write_deck(workdir / SHEAR_DECK, text)
-    return run_liggghts(deck, workdir, log_path, ranks=ranks, output_dirs=["post"])
+    progress = ThermoProgress(f"shear run at {sigma_n_pa:.4g} Pa", setup.shear_steps(gap_m))
+    return run_liggghts(deck, workdir, log_path, ranks=ranks, output_dirs=["post"], on_line=progress.line)
 
 
-def _labelled_contacts(frames: list[DumpFrame]) -> list[DumpFrame]:
-    """Contact frames with their ``c_pgl[k]`` header checked and the columns named by meaning."""
-    out = []
+def _labelled_contacts(frames: Iterable[DumpFrame]) -> Iterator[DumpFrame]:
+    """Contact frames with their ``c_pgl[k]`` header checked and the columns named by meaning (lazily:
+    each frame is checked when the iterator reaches it)."""
     for frame in frames:
         if frame.columns != CONTACT_DUMP_COLUMNS:
             raise ValueError(
                 f"contact dump at step {frame.step}: columns {frame.columns} "
                 f"differ from {CONTACT_DUMP_COLUMNS}"
             )
-        out.append(DumpFrame(frame.step, frame.box_m, CONTACT_COLUMNS, frame.data, frame.tilt))
-    return out
+        yield DumpFrame(frame.step, frame.box_m, CONTACT_COLUMNS, frame.data, frame.tilt)
 
 
-def read_shear_frames(workdir: str | Path) -> tuple[list[DumpFrame], list[DumpFrame]]:
+def read_shear_frames(workdir: str | Path) -> tuple[Iterator[DumpFrame], Iterator[DumpFrame]]:
     """The atom and contact frames of the shear run in ``workdir``, columns checked and named.
 
-    The deck that wrote the dumps (``shear.in``) must list the columns the readers assume."""
-    from cavefrag.liggghts.dumps import read_binary_dump, read_text_dump
+    The deck that wrote the dumps (``shear.in``) must list the columns the readers assume (checked
+    now). The frames come lazily, in file order, each read when its iterator reaches it (one frame of
+    each dump in memory; DESIGN §12): ``list()`` them to keep them all."""
+    from cavefrag.liggghts.dumps import iter_binary_dump, iter_text_dump
 
     workdir = Path(workdir)
     check_dump_columns((workdir / SHEAR_DECK).read_text())
-    atoms = read_binary_dump(workdir / SHEAR_FILES["atoms_dump"], ATOM_COLUMNS)
-    return atoms, _labelled_contacts(read_text_dump(workdir / SHEAR_FILES["contacts_dump"]))
+    atoms = iter_binary_dump(workdir / SHEAR_FILES["atoms_dump"], ATOM_COLUMNS)
+    return atoms, _labelled_contacts(iter_text_dump(workdir / SHEAR_FILES["contacts_dump"]))
 
 
 def read_shear_run(setup: ShearCellSetup, workdir: str | Path, start_step: int) -> ShearHistory:
     """Read the shear run's dumps and logs in ``workdir`` into a :class:`ShearHistory`.
 
-    ``start_step`` is the step the restart holds (``run_compaction``'s ``restart_step``)."""
+    ``start_step`` is the step the restart holds (``run_compaction``'s ``restart_step``). The dumps
+    are streamed, one atom and one contact frame at a time (:data:`READ_BYTES_PER_PARTICLE_SAMPLE`)."""
     workdir = Path(workdir)
-    atoms, contacts = read_shear_frames(workdir)
-    return shear_history(
-        atoms,
-        contacts,
-        read_ave_time(workdir / SHEAR_FILES["stress_file"]),
-        read_ave_time(workdir / SHEAR_FILES["energy_file"]),
-        setup,
-        start_step,
-    )
+    atoms, contacts = read_shear_frames(workdir)  # checks the deck; reads nothing yet
+    stress_rows = read_ave_time(workdir / SHEAR_FILES["stress_file"])
+    energy_rows = read_ave_time(workdir / SHEAR_FILES["energy_file"])
+    return shear_history(atoms, contacts, stress_rows, energy_rows, setup, start_step)
 
 
 ENERGY_BALANCE_TOLERANCE = 0.05

@@ -91,12 +91,15 @@ DEM_CONFIG_KEYS: dict[str, tuple[str, ...]] = {
         "hold_extensions",
         "timestep_s",
         "seed",
+        "ranks",
     ),
     "numerics": ("rayleigh_fraction", "timestep_fraction", "slip_tolerance", "compaction_tolerance"),
 }
 """Whitelist of the config keys the shear-cell DEM runs read (and nothing else): the DEM rules get
 exactly these as params and the DEM results directory is keyed by their hash, so an edit of any
-other key (ξ lists, ore, circuit, MPI ranks) never re-runs LIGGGHTS."""
+other key (ξ lists, ore, circuit) never re-runs LIGGGHTS. The MPI ranks are keyed too: the fill
+(``insert/pack``) and the floating-point sums change with the decomposition, so a run at one rank
+count is never reused for another."""
 
 
 def dem_params(cfg: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
@@ -250,7 +253,7 @@ def deck_values(
         "fill_bottom_m": fill_bottom,
         "fill_top_m": fill_top,
         "particles": setup.particles,
-        "thermo_every": 2000,
+        "thermo_every": min(2000, max(shear_steps // 20, 100)) if shear_steps else 2000,  # progress
         "settle_steps": setup.settle_steps,
         "ramp_steps": setup.ramp_steps,
         "hold_steps": setup.hold_steps,

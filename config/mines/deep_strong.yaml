@@ -39,10 +39,6 @@ cave:
   air_gap_table: {months: [0.0, 12.0], height_m: [40.0, 60.0]}   # the air gap grows as the cave back outruns the draw
   sector: {drawpoints_x: 2, drawpoints_y: 2, column_height_m: 300.0}
   dem: {settle_s: 80.0}
-  # 400 steps per draw event, not the default 800: at 800 this 300 m column's draw stops with LIGGGHTS
-  # "Lost atoms" at step 46 971 (2 ranks, after a top-up insertion), not found yet; 400 draws it
-  # (the speed-accuracy study puts 400 at 8 % on the study sector's P50; docs/speed_accuracy.md)
-  draw: {event_steps: 400}
   nominal:            # only for `loading: nominal` (a quick look without the DEM)
     normal_stress_pa: 2.5e+6
     shear_strain: 3.0

@@ -36,7 +36,7 @@ def test_default_sector_rates_opening_and_timestep():
     assert setup.mine_opening_m == 4.5
     assert setup.geometry.opening_m == pytest.approx(MIN_OPENING_DIAMETERS * 2 * setup.radius_large_m)
     assert setup.timestep_s == pytest.approx(0.05 * setup.time_limits_s()["linear contact time"])
-    assert "ranks" not in settle_params(cfg)["cave"]["dem"]
+    assert settle_params(cfg)["cave"]["dem"]["ranks"] == cfg["cave"]["dem"]["ranks"]  # keyed by ranks
 
 
 def test_drawbell_floor_and_gates_cover_the_footprint_with_upward_normals():
@@ -49,3 +49,26 @@ def test_drawbell_floor_and_gates_cover_the_footprint_with_upward_normals():
     assert np.all(normals(floor)[:, 2] > 0.0) and np.all(normals(closed)[:, 2] == 1.0)
     with pytest.raises(ValueError, match="leaves no drawbell slope"):
         drawbell_floor(g, 0.5 * (g.spacing_x_m - g.opening_m))
+
+
+def test_the_dem_keys_hold_the_rank_count_and_the_deck_text(tmp_path, monkeypatch):
+    """A run at one rank count is never reused for another (the trajectories differ in their last
+    digits), and a change of the deck or of what writes its element files re-runs the DEM."""
+    import copy
+
+    from cavefrag.cave import setup as cave_setup
+
+    cfg = load_config(REPO / "config" / "ci.yaml")
+    settle, draw = (
+        cave_setup.CaveDemKeys.from_config(cfg).settle_hash,
+        cave_setup.CaveDemKeys.from_config(cfg).draw_hash,
+    )
+    other = copy.deepcopy(cfg)
+    other["cave"]["dem"]["ranks"] = 3
+    assert cave_setup.CaveDemKeys.from_config(other).settle_hash != settle
+    assert cave_setup.CaveDemKeys.from_config(other).draw_hash != draw
+    assert cave_setup.CaveDemKeys.from_config(copy.deepcopy(cfg)).settle_hash == settle
+    edited = tmp_path / "cave_sector.in"
+    edited.write_text(cave_setup.DECK_SOURCES[0].read_text() + "# an edit\n")
+    monkeypatch.setattr(cave_setup, "DECK_SOURCES", (edited, *cave_setup.DECK_SOURCES[1:]))
+    assert cave_setup.CaveDemKeys.from_config(cfg).settle_hash != settle

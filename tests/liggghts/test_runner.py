@@ -40,7 +40,16 @@ def test_one_rank_runs_liggghts_directly_with_either_launcher(binaries):
 
 
 def test_default_launcher_is_mpirun_as_before(binaries):
-    expected = ["/bin/mpirun", "--allow-run-as-root", "--bind-to", "none", "-np", "3", *CORE]
+    expected = [
+        "/bin/mpirun",
+        "--allow-run-as-root",
+        "--oversubscribe",
+        "--bind-to",
+        "none",
+        "-np",
+        "3",
+        *CORE,
+    ]
     assert liggghts_command(DECK, LOG, 3) == expected
     assert liggghts_command(DECK, LOG, 3, "mpirun") == expected
 
@@ -137,6 +146,14 @@ def test_job_launch_refuses_what_would_run_wrong():
         job_launch(2, 2, "mpiexec")
     with pytest.raises(ValueError, match="ranks must be a positive integer"):
         job_launch(2, 0, "srun")
+
+
+def test_a_job_runs_on_the_rank_count_its_results_are_keyed_by():
+    assert job_launch(2, 2, "mpirun", keyed=("cave.dem.ranks", 2)) == (2, "mpirun")
+    assert job_launch(4, 4, "srun", keyed=("cave.dem.ranks", 4)) == (4, "srun")
+    # --cores 1 caps a 2-rank job at 1 thread: refused instead of filing a 1-rank run under 2 ranks
+    with pytest.raises(ValueError, match=r"'cave\.dem\.ranks' = 2, but this job got 1 MPI rank"):
+        job_launch(1, 2, "mpirun", keyed=("cave.dem.ranks", 2))
 
 
 def test_a_run_stopped_by_sigterm_is_an_error(tmp_path):

@@ -30,7 +30,7 @@ if DEM_CAVE:
             settle=f"{SETTLE_DIR}/settle.json",
         output:
             summary=f"{DRAW_DIR}/draw.json",
-            frames=directory(f"{DRAW_DIR}/frames"),
+            frames=temp(directory(f"{DRAW_DIR}/frames")),  # deleted once the histories exist
             drawn=directory(f"{DRAW_DIR}/drawn"),
         params:
             settle=CAVE_SETTLE,

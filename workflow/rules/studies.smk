@@ -113,7 +113,7 @@ rule study_cave_draw:
         settle=f"{SA_DIR}/cave/settle_{{settle_hash}}/settle.json",
     output:
         summary=f"{SA_DIR}/cave/settle_{{settle_hash}}/draw_{{draw_hash}}/draw.json",
-        frames=directory(f"{SA_DIR}/cave/settle_{{settle_hash}}/draw_{{draw_hash}}/frames"),
+        frames=temp(directory(f"{SA_DIR}/cave/settle_{{settle_hash}}/draw_{{draw_hash}}/frames")),
         drawn=directory(f"{SA_DIR}/cave/settle_{{settle_hash}}/draw_{{draw_hash}}/drawn"),
     params:
         settle=lambda wc: SA_CAVE_PARAMS[wc.draw_hash]["settle"],

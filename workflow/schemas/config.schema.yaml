@@ -323,7 +323,7 @@ properties:
           column_height_m: {type: number, minimum: 10, maximum: 600, default: 200.0, description: "caved column above the apex pillars, held at this height by caved rock entering at the top (m)"}
           boundary: {type: string, enum: [periodic, walls], default: periodic, description: "lateral boundaries: periodic (an infinite regular layout) or frictional walls (an isolated sector)"}
           element_radius_m: {type: number, minimum: 0.2, maximum: 5, default: 1.5, description: "mean radius of the DEM material elements (m); each element carries the mine's PSD"}
-          radius_spread: {type: number, minimum: 0, maximum: 0.5, default: 0.15, description: "elements have radii R(1 ± spread), half each (-)"}
+          radius_spread: {type: number, minimum: 0, maximum: 0.5, default: 0.15, description: "elements have radii R(1 ± spread), half of them each (-)"}
       draw:
         type: object
         additionalProperties: false

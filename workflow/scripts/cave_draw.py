@@ -19,7 +19,10 @@ log.info(
     setup.sample_every_events,
 )
 ranks, launcher = job_launch(
-    snakemake.threads, snakemake.resources.get("tasks"), snakemake.resources.get("mpi")
+    snakemake.threads,
+    snakemake.resources.get("tasks"),
+    snakemake.resources.get("mpi"),
+    keyed=("cave.dem.ranks", snakemake.params.settle["cave"]["dem"]["ranks"]),
 )
 log.info("LIGGGHTS on %d MPI rank(s) (launcher %s)", ranks, launcher)
 with mpi_launcher(launcher):

@@ -16,7 +16,10 @@ log.info(
     "compacting %d particles at sigma_N = %.0f Pa, dt = %.3g s", setup.particles, sigma_n_pa, setup.timestep_s
 )
 ranks, launcher = job_launch(
-    snakemake.threads, snakemake.resources.get("tasks"), snakemake.resources.get("mpi")
+    snakemake.threads,
+    snakemake.resources.get("tasks"),
+    snakemake.resources.get("mpi"),
+    keyed=("shear_cell.ranks", snakemake.params.dem["shear_cell"]["ranks"]),
 )
 log.info("LIGGGHTS on %d MPI rank(s) (launcher %s)", ranks, launcher)
 with mpi_launcher(launcher):

@@ -18,7 +18,10 @@ sigma_n_pa = float(snakemake.wildcards.sigma)
 compact = json.loads(Path(snakemake.input.summary).read_text())
 workdir = Path(snakemake.input.restart).parent
 ranks, launcher = job_launch(
-    snakemake.threads, snakemake.resources.get("tasks"), snakemake.resources.get("mpi")
+    snakemake.threads,
+    snakemake.resources.get("tasks"),
+    snakemake.resources.get("mpi"),
+    keyed=("shear_cell.ranks", snakemake.params.dem["shear_cell"]["ranks"]),
 )
 log.info("LIGGGHTS on %d MPI rank(s) (launcher %s)", ranks, launcher)
 with mpi_launcher(launcher):

@@ -1,0 +1,57 @@
+"""Real LIGGGHTS, 2 MPI ranks: every shipped mine's sector (its geometry, element size, density, draw
+rates and schema-default draw speed, no pin) on a short column, drawn for a fraction of a month,
+without a lost element; and the R = 1.25 m study sector that used to lose one. Elements are counted
+in and out: settled + topped up = drawn + left, exactly."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from cavefrag.cave.deck import layer_size
+from cavefrag.cave.draw_log import read_draw_log
+from cavefrag.cave.runs import run_draw, run_settle
+from cavefrag.cave.setup import CaveSetup, draw_params, settle_params
+from cavefrag.config import load_config
+
+pytestmark = pytest.mark.liggghts
+REPO = Path(__file__).resolve().parents[2]
+MINE_FILES = sorted((REPO / "config" / "mines").glob("*.yaml"))
+MINES = ["config/config.yaml", *(str(path.relative_to(REPO)) for path in MINE_FILES)]
+SHORT_COLUMN = {"column_height_m": 30.0}
+STUDY_SECTOR_R125 = {"drawpoints_x": 1, "drawpoints_y": 1, "element_radius_m": 1.25, "column_height_m": 30.0}
+
+
+def short_copy(mine: str, sector: dict) -> dict:
+    cfg = load_config(REPO / mine)
+    cfg["cave"]["sector"].update(sector)
+    cfg["cave"]["dem"].update(settle_s=20.0, ranks=2)
+    cfg["mine"]["report_months"] = [0.05]
+    return cfg
+
+
+def test_no_shipped_mine_pins_the_draw_speed():
+    for mine in MINES:
+        assert "event_steps" not in (REPO / mine).read_text(), mine
+
+
+@pytest.mark.parametrize(
+    ("mine", "sector"),
+    [*((mine, SHORT_COLUMN) for mine in MINES), ("config/config.yaml", STUDY_SECTOR_R125)],
+    ids=[*(Path(m).stem for m in MINES), "study_sector_R1.25"],
+)
+def test_the_sector_draws_without_losing_an_element(mine, sector, tmp_path):
+    cfg = short_copy(mine, sector)
+    setup = CaveSetup.from_config(settle_params(cfg), draw_params(cfg))
+    assert setup.event_steps == 800  # the schema default
+    (tmp_path / "settle").mkdir()
+    settled = run_settle(setup, tmp_path / "settle", tmp_path / "settle.log", ranks=2)
+    summary = run_draw(setup, tmp_path / "settle", tmp_path / "draw", tmp_path / "draw.log", ranks=2)
+    log = read_draw_log(tmp_path / "draw" / "drawn", setup.rates_kg_per_month).table
+    assert summary["slowest_month"] >= 0.05
+    inserted = summary["top_up_layers"] * layer_size(setup)
+    assert settled["elements"] + inserted == len(log) + summary["remaining_elements"]
+    assert len(np.unique(log["id"])) == len(log)
+    np.testing.assert_allclose(log["mass_kg"].sum(), summary["drawn_kg_liggghts"], rtol=1e-6)
