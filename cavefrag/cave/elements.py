@@ -25,6 +25,7 @@ from cavefrag.cave.histories import HistoryAccumulator, Sample, iter_samples
 from cavefrag.cave.setup import FRAME_COLUMNS, CaveSetup, air_gap_at
 from cavefrag.cave.zones import SHEARING, ZoneThresholds
 from cavefrag.liggghts.dumps import DumpFrame, dump_files, read_dump_file
+from cavefrag.progress import Progress
 
 STRESS_COLUMNS = tuple(f"c_sa[{k}]" for k in range(1, 7))
 
@@ -84,8 +85,9 @@ def build_histories(
     steps = []
     periodic = (setup.boundary == "periodic",) * 2 + (False,)
     accumulator = None
+    progress = Progress("cave histories", len(paths), "frames", len(paths) / 10.0)
     try:
-        for path in paths:
+        for done, path in enumerate(paths, start=1):
             frame = read_frame(path)
             step, sample = frame_sample(path, log, frame)
             if accumulator is None:
@@ -110,6 +112,7 @@ def build_histories(
                     config_hash=config_hash,
                 )
             accumulator.add(sample)
+            progress.update(done)
             steps.append(step)
         assert accumulator is not None
         table = accumulator.close()

@@ -101,9 +101,10 @@ DECK_SOURCES = (
     TEMPLATE_DIR / "cave_sector.in",
     Path(__file__).with_name("packing.py"),
     Path(__file__).with_name("deck.py"),
+    Path(__file__).with_name("geometry.py"),
 )
-"""The deck template and the modules that write its slot values and the element files it reads: their
-text is part of every cave DEM key, so a change of the deck re-runs the DEM."""
+"""The deck template and the modules that write its slot values, the element files and the meshes it
+reads: their text is part of every cave DEM key, so a change of the deck re-runs the DEM."""
 
 
 def deck_fingerprint() -> str:

@@ -9,6 +9,7 @@ import numpy as np
 from cavefrag.cave_plots import sensitivity_chart
 from cavefrag.comminution import psd
 from cavefrag.logsetup import log_to
+from cavefrag.progress import Progress
 from cavefrag.studies.propagation import propagate
 from cavefrag.studies.uncertainty import (
     SENSITIVITY_OUTPUTS,
@@ -61,17 +62,11 @@ log.info(
 )
 
 
-logged = [0]
-
-
-def progress(done, total):
-    """Every tenth of the model runs."""
-    if done == total or done * 10 // total > logged[0]:
-        logged[0] = done * 10 // total
-        log.info("model runs %d / %d (%.0f s)", done, total, time.perf_counter() - started)
-
-
-result = propagate(study.model, samples, cfg["cave"]["oversize_m"], progress=progress)
+runs = samples.values.shape[0]
+progress = Progress("uncertainty", runs, "model runs", runs / 10.0)
+result = propagate(
+    study.model, samples, cfg["cave"]["oversize_m"], progress=lambda done, _: progress.update(done)
+)
 sensitivity = sensitivity_table(samples, result, study.inputs, section["confidence_level"], section["seed"])
 seconds = time.perf_counter() - started
 n_windows = len(params.windows)

@@ -1,0 +1,6 @@
+# The default mine with another fill seed (benchmarks/bench_cave_reproducibility.py): a second
+# realisation of the same sector, for the scatter between fills.
+base: ../../config/config.yaml
+mine: {name: example_cave_seed2}
+cave:
+  dem: {seed: 20232}
