@@ -2,17 +2,19 @@
 
     nice -n 10 .venv/bin/python benchmarks/bench_shear_reader_memory.py [--quick] [--keep DIR]
 
-Real LIGGGHTS dumps of the CI shear cell (``config/ci.yaml``; 300 particles, and 1200 with the plan
-area scaled as the speed_accuracy study scales it), sampled every 10 steps so that a short run gives
-many samples; the strain target sets the run length (~500 to ~4000 samples). Each reading runs in a
-fresh subprocess that only imports and reads; it reports its peak RSS (``ru_maxrss``) after the imports
-(the baseline) and after reading. "list" is the old path (frozen copy below: every frame of both dumps
-in lists, then dicts of all frames, DESIGN §12 before the fix), "stream" is ``read_shear_run`` (one
-atom and one contact frame at a time). The two histories are checked to be identical (SHA-256 of every
-array). The streaming peak above the baseline is fitted as a per-particle (per-frame) term plus the
-history arrays (slip_work_j: 8 B per particle-sample), and extrapolated to the largest shear run of
-``config/speed_accuracy_as_run.yaml``. Writes benchmarks/results/shear_reader_memory.csv and .md.
-``--quick`` skips the largest case (1200 particles x ~4000 samples, whose list read needs ~4 GB).
+Real LIGGGHTS dumps of the CI shear cell (``config/ci.yaml``; 300 particles, and 1200 and 3000 with
+the plan area scaled as the speed_accuracy study scales it), sampled every 10 steps so that a short
+run gives many samples; the strain target sets the run length (500 to 4000 samples; ``CASES``). Each
+reading runs in a fresh subprocess that only imports and reads; it reports its resident memory after
+the imports (the baseline) and its peak resident memory while reading (VmHWM, reset after the
+imports; ``ru_maxrss`` as well). "list" is the old path (frozen copy below, checks left out: every
+frame of both dumps in lists, then dicts of all frames), "stream" is ``read_shear_run`` (one atom and
+one contact frame at a time, DESIGN §12). The two histories are checked to be identical (SHA-256 of
+every array). The streaming peak above the baseline is fitted as the history arrays (slip_work_j:
+8 B per particle-sample) plus a fixed, a per-particle (per-frame) and a per-sample term, and
+extrapolated to the largest shear run of ``config/speed_accuracy_as_run.yaml``. Writes
+benchmarks/results/shear_reader_memory.csv and .md. ``--quick`` skips the largest case (1200
+particles x 4000 samples, whose list read needs 4.4 GB). About 2 minutes on 2 cores.
 """
 
 from __future__ import annotations
@@ -37,7 +39,7 @@ HERE = Path(__file__).resolve().parent
 REPO = HERE.parent
 SIGMA_N_PA = 24.8e3
 SAMPLE_EVERY = 10
-CASES = [(300, 500), (300, 2000), (1200, 1000), (1200, 4000)]  # (particles, samples)
+CASES = [(300, 500), (300, 2000), (1200, 1000), (3000, 500), (1200, 4000)]  # (particles, samples)
 MB = 1e6
 
 
@@ -173,14 +175,15 @@ def measure(reader: str, workdir: Path) -> dict:
     read = old_read_shear_run if reader == "list" else read_shear_run
     history = read(setup, workdir, start_step)
     seconds = time.perf_counter() - t0
+    peak, ru_maxrss = _status_mb("VmHWM") if reset else _max_rss_mb(), _max_rss_mb()  # before hashing
     digest = hashlib.sha256()
     for field in dataclasses.fields(history):
         digest.update(np.ascontiguousarray(getattr(history, field.name)).tobytes())
     return {
         "import_peak_mb": import_peak,
         "baseline_mb": baseline,
-        "peak_mb": _status_mb("VmHWM") if reset else _max_rss_mb(),
-        "ru_maxrss_mb": _max_rss_mb(),
+        "peak_mb": peak,
+        "ru_maxrss_mb": ru_maxrss,
         "peak_reset": reset,
         "read_s": seconds,
         "samples": int(history.step.size),
@@ -274,22 +277,22 @@ def largest_study_run() -> dict:
 # ------------------------------------------------------------------------------------------- report
 
 
-def fit_streaming(table: pd.DataFrame) -> tuple[float, float]:
-    """The streaming peak above the baseline less the history arrays, fitted as ``c0 + a P``:
-    (c0 in MB, a in B per particle), least squares over the streaming rows."""
+def fit_streaming(table: pd.DataFrame) -> tuple[float, float, float]:
+    """The streaming peak above the baseline less the history arrays, fitted as ``c0 + a P + b S``:
+    (c0 in MB, a in B per particle, b in B per sample), least squares over the streaming rows."""
     stream = table[table.reader == "stream"]
-    above = stream.above_baseline_mb - stream.history_mb
-    design = np.column_stack([np.ones(len(stream)), stream.particles / MB])
-    (c0, a), *_ = np.linalg.lstsq(design, above.to_numpy(), rcond=None)
-    return float(c0), float(a)
+    above = (stream.above_baseline_mb - stream.history_mb).to_numpy()
+    design = np.column_stack([np.ones(len(stream)), stream.particles / MB, stream.samples / MB])
+    (c0, a, b), *_ = np.linalg.lstsq(design, above, rcond=None)
+    return float(c0), float(a), float(b)
 
 
 def write_report(table: pd.DataFrame, largest: dict, out: Path) -> None:
-    c0, per_particle = fit_streaming(table)
+    c0, per_particle, per_sample = fit_streaming(table)
     baseline = float(table.baseline_mb.max())
     n_p, n_s = largest["particles"], largest["samples"]
     history_mb = 8.0 * n_p * n_s / MB
-    frame_mb = c0 + per_particle * n_p / MB
+    frame_mb = c0 + (per_particle * n_p + per_sample * n_s) / MB
     extrapolated = baseline + frame_mb + history_mb
     old = table[table.reader == "list"]
     old_per_ps = float(((old.above_baseline_mb * MB) / (old.particles * old.samples)).max())
@@ -305,7 +308,7 @@ def write_report(table: pd.DataFrame, largest: dict, out: Path) -> None:
         "# Shear-run reader: peak memory, list reader vs streaming (benchmarks/bench_shear_reader_memory.py)",
         "",
         f"Machine: {platform.machine()}, Python {platform.python_version()}, numpy {np.__version__}, "
-        f"pandas {pd.__version__}. CI shear cell (config/ci.yaml; 1200 particles: plan area x4), sampled "
+        f"pandas {pd.__version__}. CI shear cell (config/ci.yaml; more particles: plan area scaled), sampled "
         f"every {SAMPLE_EVERY} steps. Each reading runs in a fresh subprocess that only imports and reads: "
         "baseline = its resident memory after the imports, peak = its peak resident memory while reading "
         "(VmHWM, reset after the imports; `ru_maxrss` alone would include the imports' transient peak and, "
@@ -316,18 +319,21 @@ def write_report(table: pd.DataFrame, largest: dict, out: Path) -> None:
         shown.to_string(index=False, float_format=lambda v: f"{v:.4g}"),
         "```",
         "",
-        f"Streaming: peak above the baseline = history arrays (slip_work_j, 8 B per particle-sample) "
-        f"+ {c0:.1f} MB + {per_particle:.0f} B per particle (least-squares fit over the streaming rows; "
-        f"independent of the run length). List reader: up to {old_per_ps:.0f} B per particle-sample.",
+        "Streaming: peak above the baseline = the history arrays (slip_work_j, 8 B per particle-sample) "
+        f"+ {c0:.1f} MB + {per_particle:.0f} B per particle (one atom and one contact frame being read "
+        f"and reduced) + {per_sample:.0f} B per sample (the stress and energy logs, the per-sample "
+        "arrays): a least-squares fit over the streaming rows. List reader: up to "
+        f"{old_per_ps:.0f} B per particle-sample.",
         "",
         f"Largest shear run of config/speed_accuracy_as_run.yaml: `{largest['setting']}`, "
         f"{n_p} particles x {n_s:.0f} samples ({n_p * n_s / 1e6:.2f} M particle-samples; "
         "`timestep_fraction~0.05`, `sample_every_steps~25` and `strain_target~50` at 1500 particles have "
         "as many).",
         "",
-        f"* streaming: {baseline:.0f} MB baseline + {frame_mb:.1f} MB per-frame + {history_mb:.0f} MB "
-        f"history = **{extrapolated:.0f} MB** (limit 1000 MB); `expected_read_memory_mb` gives "
-        f"{largest['expected_read_memory_mb']:.0f} MB above the baseline",
+        f"* streaming: {baseline:.0f} MB baseline + {frame_mb:.1f} MB (fixed, per-frame and per-sample "
+        f"terms) + {history_mb:.0f} MB history = **{extrapolated:.0f} MB** (limit 1000 MB); "
+        f"`expected_read_memory_mb` (above the baseline, with margins) gives "
+        f"{largest['expected_read_memory_mb']:.0f} MB",
         f"* list reader (old): ~{old_extrapolated:.0f} MB",
     ]
     out.with_suffix(".md").write_text("\n".join(lines) + "\n")

@@ -332,12 +332,10 @@ def test_config_override_on_the_command_line_merges_like_a_file(ci_root):
     assert "results/other/summary.json" in done.stdout + done.stderr
 
 
-def test_changing_mpi_ranks_reruns_only_the_config_record(ci_root):
+def test_changing_mpi_ranks_reruns_the_dem_runs_it_keys(ci_root):
+    """A run's last digits change with the rank count: a cached run is never reused for another."""
     ranks = write_overlay(ci_root, "ranks.yaml", {"shear_cell": {"ranks": 2}, "cave": {"dem": {"ranks": 2}}})
-    assert set(planned_jobs(snakemake(ci_root, "-n", configfiles=(CI, ranks)))) == {
-        "config_used",
-        "all",
-    }
+    assert DEM_RULES <= set(planned_jobs(snakemake(ci_root, "-n", configfiles=(CI, ranks))))
 
 
 def test_changing_the_contact_stiffness_reruns_the_dem(ci_root):
@@ -353,10 +351,10 @@ def test_changing_the_contact_stiffness_reruns_the_dem(ci_root):
     [
         ({"cave": {"shear_efficiency_xi": 0.1}}, {"cave_hybrid", "circuit", "drawpoint_vs_time"}, DEM_RULES),
         ({"cave": {"air_gap_m": 5.0}}, {"cave_hybrid", "xi_backanalysis"}, DEM_RULES),
-        (
+        (  # the draw's frames are temporary: new zones need the draw again, not the settle
             {"cave": {"zones": {"shear_rate_per_month": 1.0}}},
-            {"cave_histories", "cave_hybrid"},
-            {"cave_settle", "cave_draw", "shear_run"},
+            {"cave_draw", "cave_histories", "cave_hybrid"},
+            {"cave_settle", "shear_run"},
         ),
         (
             {"cave": {"draw": {"event_steps": 300}}},
@@ -372,15 +370,23 @@ def test_a_cave_edit_reruns_only_what_it_touches(ci_root, overlay, reruns, keeps
     assert reruns <= jobs and not keeps & jobs, jobs
 
 
-def test_mpi_ranks_follow_the_cores_snakemake_grants(tmp_path):
+def test_a_job_capped_below_the_ranks_its_results_are_keyed_by_is_refused(tmp_path):
+    """--cores 1 caps a 2-rank job at 1 thread: it stops naming the key instead of filing a 1-rank
+    run under a 2-rank key (and with 2 cores the same job runs on 2 ranks)."""
     root = repo_copy(tmp_path)
     ranks = write_overlay(root, "ranks.yaml", {"shear_cell": {"ranks": 2}})
-    dem_dir = Path("results/shear_cell") / f"dem_{config_hash(dem_params(load_config(REPO / CI)))}"
-    target = dem_dir / "sigma_24800Pa" / "compact.json"
-    done = snakemake(root, str(target), "--cores", "1", configfiles=(CI, ranks))
+    cfg = load_config(root / CI, root / ranks)
+    target = (
+        Path("results/shear_cell") / f"dem_{config_hash(dem_params(cfg))}" / "sigma_24800Pa" / "compact.json"
+    )
+    refused = snakemake(root, str(target), "--cores", "1", configfiles=(CI, ranks))
+    assert refused.returncode != 0
+    assert (
+        "config key 'shear_cell.ranks' = 2, but this job got 1 MPI rank(s)" in refused.stdout + refused.stderr
+    )
+    done = snakemake(root, str(target), "--cores", "2", configfiles=(CI, ranks))
     assert done.returncode == 0, done.stderr[-3000:]
-    log = (root / target.parent / "compact.liggghts.log").read_text()
-    assert " on 1 procs " in log and " on 2 procs " not in log  # --cores 1 caps ranks = threads
+    assert " on 2 procs " in (root / target.parent / "compact.liggghts.log").read_text()
 
 
 # -- shareable outputs and clear errors --------------------------------------------------------------

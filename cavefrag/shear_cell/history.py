@@ -171,7 +171,9 @@ def shear_history(
     slip_total, damping, elastic, kinetic = (np.zeros(n_max) for _ in range(4))
     steps: list[int] = []
     previous, last = start_step, first
-    for k, (atoms, contacts) in enumerate(itertools.chain(head, pairs)):
+    samples = itertools.chain(head, pairs)
+    del head  # the chain releases the first pairs once past them
+    for k, (atoms, contacts) in enumerate(samples):
         step = atoms.step
         if not np.array_equal(atoms.column("id").astype(np.int64)[sample_rows], particle_id):
             raise ValueError(f"atom dump at step {step}: particles changed (dump_modify sort id expected)")

@@ -249,9 +249,25 @@ def check_shear_run(history: ShearHistory, setup: ShearCellSetup) -> dict[str, f
     return balance
 
 
-READ_BYTES_PER_PARTICLE_SAMPLE = 800
-"""Peak memory of :func:`read_shear_run` per particle and sample (B): every atom and contact frame is
-held at once (measured: 4.5 GB for 1500 particles × 3760 samples)."""
+READ_BYTES_PER_PARTICLE_SAMPLE = 8
+"""Memory of :func:`read_shear_run` per particle and sample (B): the history's ``slip_work_j``
+(samples × particles float64), its output and the only part that grows with P × S. The dumps are
+streamed (DESIGN §12), one atom and one contact frame at a time. Measured peak above the
+interpreter's resident memory after the imports (76 MB; benchmarks/bench_shear_reader_memory.py, CI
+cell): 300 particles × 500 / 2000 samples 11.4 / 16.5 MB, 1200 × 1000 / 4000 20.9 / 52.2 MB (38.4 MB
+of it the history), 3000 × 500 29.4 MB; fitted 8 B per particle-sample + 9.1 MB + 2.5 kB per particle
++ 0.5 kB per sample. The list reader it replaced held every frame: 800–900 B per particle-sample
+(4.4 GB for 1200 × 4000, 4.5 GB for 1500 × 3760, up to 9.5 GB for the study's fine references)."""
+READ_BYTES_PER_PARTICLE = 4000
+"""Per-frame working set of :func:`read_shear_run` per particle (B): an atom frame and its sorted copy,
+a contact frame's text and array, the slip estimator's per-contact temporaries (fitted 0.8–2.6 kB
+over several benchmark runs; rounded up as a margin)."""
+READ_BYTES_PER_SAMPLE = 2000
+"""Memory of :func:`read_shear_run` per sample that does not scale with the particles (B): the stress
+and energy logs and the per-sample arrays (fitted 0.5–1.9 kB)."""
+READ_FIXED_MB = 16.0
+"""Fixed part of :func:`read_shear_run`'s memory above the imports (MB): the text reader's 1 MiB read
+window and the parsers' buffers (fitted 8–9.2 MB)."""
 
 COMPACTED_GAP_OVER_FILL = 0.37
 """Compacted gap / loose fill height (:meth:`ShearCellSetup.fill_height_m`), measured on the default
@@ -259,9 +275,15 @@ cell at 24.8 kPa (9.35 mm / 25.3 mm): for estimates before the compaction has ru
 
 
 def expected_read_memory_mb(setup: ShearCellSetup) -> float:
-    """Estimated peak memory (MB) of reading the shear run's dumps, before anything runs."""
+    """Estimated peak memory (MB) of reading the shear run's dumps, before anything runs: above the
+    interpreter with its imports (~80 MB, left to the caller's base), the history arrays
+    (:data:`READ_BYTES_PER_PARTICLE_SAMPLE`) plus one frame's working set and the per-sample logs.
+    The largest run of the speed_accuracy study as run (3000 particles × 3761 samples, or 1500 ×
+    7522) comes to ~127 MB; the measured fit gives 109 MB, 185 MB for the whole process."""
     samples = setup.shear_steps(COMPACTED_GAP_OVER_FILL * setup.fill_height_m()) / setup.sample_every_steps
-    return READ_BYTES_PER_PARTICLE_SAMPLE * setup.particles * samples / 1.0e6
+    per_frame = READ_BYTES_PER_PARTICLE * setup.particles + READ_BYTES_PER_SAMPLE * samples
+    history = READ_BYTES_PER_PARTICLE_SAMPLE * setup.particles * samples
+    return READ_FIXED_MB + (per_frame + history) / 1.0e6
 
 
 def servo_error(history: ShearHistory, sigma_n_pa: float) -> float:
