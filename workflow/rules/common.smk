@@ -195,5 +195,5 @@ def sa_cave_inputs(name):
 
 
 def sa_shear_memory_mb(wildcards):
-    """Memory of a study shear run: reading its dumps holds every frame (READ_BYTES_PER_PARTICLE_SAMPLE)."""
+    """Memory of a study shear run: the streaming reader's peak (cavefrag.shear_cell.runs.expected_read_memory_mb)."""
     return round(500 + expected_read_memory_mb(ShearCellSetup.from_config(SA_SHEAR_DEM[wildcards.shear_hash])))

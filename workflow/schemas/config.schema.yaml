@@ -355,8 +355,8 @@ properties:
           settle_s: {type: number, exclusiveMinimum: 0, maximum: 10000, default: 30.0, description: "DEM time for the fill to settle before the draw (s): a half with caved rock topping up the column and a viscous drag, a quarter with the drag only, a quarter undamped (checked at rest)"}
           timestep_fraction: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.05, description: "automatic timestep as a fraction of the linear contact time (-): a settled periodic column kept ringing at 0.1 (kinetic energy growing) and came to rest at 0.05"}
           timestep_s: {type: [number, "null"], exclusiveMinimum: 0, maximum: 1.0, default: null, description: "DEM timestep (s); null = timestep_fraction × the critical time"}
-          seed: {type: integer, minimum: 1, maximum: 100000000, default: 20231, description: "random seed of the fill (-)"}
-          ranks: {type: integer, minimum: 1, maximum: 4096, default: 2, description: "MPI ranks of the cave DEM runs (the rules' threads)"}
+          seed: {type: integer, minimum: 1, maximum: 100000000, default: 20231, description: "random seed of the fill and of the top-up layers, made in Python: the same elements at any rank count (-)"}
+          ranks: {type: integer, minimum: 1, maximum: 4096, default: 2, description: "MPI ranks of the cave DEM runs (the rules' threads); part of the DEM key: the trajectories differ in their last digits with the rank count"}
       zones:
         type: object
         additionalProperties: false
@@ -423,7 +423,7 @@ properties:
       hold_extensions: {type: integer, minimum: 0, maximum: 1000, default: 10, description: "further holds of hold_steps each allowed until σ_N and the gap are steady (numerics.compaction_tolerance); the compaction fails with the numbers when they are not (-)"}
       timestep_s: {type: [number, "null"], exclusiveMinimum: 0, maximum: 1.0, default: null, description: "DEM timestep (s); null = numerics.timestep_fraction × the critical time"}
       seed: {type: integer, minimum: 10000, maximum: 2000000000, default: 32452843, description: "random seed of the packing (-)"}
-      ranks: {type: integer, minimum: 1, maximum: 256, default: 1, description: "MPI ranks per DEM run (-)"}
+      ranks: {type: integer, minimum: 1, maximum: 256, default: 1, description: "MPI ranks per DEM run (-); part of the DEM key (the insert/pack fill and the float sums change with the decomposition)"}
       study_xi:
         type: object
         additionalProperties: false
