@@ -13,7 +13,7 @@ Writes benchmarks/results/cave_fill_ranks.csv.
 default mine — 2 ranks (``config/config.yaml``), 1 rank (``benchmarks/configs/default_1rank.yaml``)
 and another fill seed on 2 ranks (``benchmarks/configs/default_seed2.yaml``); run them first with
 
-    snakemake --cores 2 --configfile <file> results/<mine>/cave_energies.json
+    snakemake --cores 2 results/<mine>/cave_energies.json --configfile <file>
 
 The largest difference of cumulative passing over the sieves (percentage points) and of P50 and P80
 (%) per window: 1 vs 2 ranks (what the decomposition changes: floating-point summation order, so

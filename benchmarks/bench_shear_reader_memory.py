@@ -1,6 +1,7 @@
 """Peak memory of reading a shear run (``read_shear_run``): the streaming reader against the old list reader.
 
     nice -n 10 .venv/bin/python benchmarks/bench_shear_reader_memory.py [--quick] [--keep DIR]
+    nice -n 10 .venv/bin/python benchmarks/bench_shear_reader_memory.py --largest
 
 Real LIGGGHTS dumps of the CI shear cell (``config/ci.yaml``; 300 particles, and 1200 and 3000 with
 the plan area scaled as the speed_accuracy study scales it), sampled every 10 steps so that a short
@@ -14,7 +15,9 @@ every array). The streaming peak above the baseline is fitted as the history arr
 8 B per particle-sample) plus a fixed, a per-particle (per-frame) and a per-sample term, and
 extrapolated to the largest shear run of ``config/speed_accuracy_as_run.yaml``. Writes
 benchmarks/results/shear_reader_memory.csv and .md. ``--quick`` skips the largest case (1200
-particles x 4000 samples, whose list read needs 4.4 GB). About 2 minutes on 2 cores.
+particles x 4000 samples, whose list read needs 4.4 GB). About 2 minutes on 2 cores. ``--largest``
+makes one run as large as the largest study run (about 4 GB of dumps) and measures the streaming
+reader on it (benchmarks/results/shear_reader_memory_largest.md).
 """
 
 from __future__ import annotations
@@ -340,6 +343,36 @@ def write_report(table: pd.DataFrame, largest: dict, out: Path) -> None:
     print("\n".join(lines))
 
 
+def measure_largest(keep: Path | None) -> None:
+    """A run of as many particles x samples as the largest study run, read by the streaming reader:
+    its peak measured beside the extrapolation of ``write_report``."""
+    largest = largest_study_run()
+    case = (int(largest["particles"]), round(largest["samples"]))
+    root = keep or Path(tempfile.mkdtemp(prefix="shear_reader_memory_"))
+    try:
+        (workdir,) = make_runs(root, [case])
+        result = run_measurement("stream", workdir)
+        dumps = ("atoms.bin", "contacts.local")
+        dumps_mb = sum((workdir / "post" / name).stat().st_size for name in dumps) / MB
+    finally:
+        if keep is None:
+            shutil.rmtree(root, ignore_errors=True)
+    lines = [
+        "# Streaming shear-run reader at the largest study run's size (--largest)",
+        "",
+        f"Machine: {platform.machine()}, Python {platform.python_version()}, numpy {np.__version__}. "
+        f"`{largest['setting']}` of config/speed_accuracy_as_run.yaml has {case[0]} particles x {case[1]} "
+        f"samples; a CI cell of {result['particles']} particles sampled every {SAMPLE_EVERY} steps for "
+        f"{result['samples']} samples has as many ({dumps_mb:.0f} MB of dumps).",
+        "",
+        f"* peak resident memory while reading: **{result['peak_mb']:.0f} MB** (baseline after the imports "
+        f"{result['baseline_mb']:.0f} MB, history arrays {result['history_mb']:.0f} MB; limit 1000 MB)",
+        f"* read time {result['read_s']:.0f} s on a shared 2-core machine (indicative only)",
+    ]
+    (HERE / "results" / "shear_reader_memory_largest.md").write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
@@ -347,9 +380,16 @@ def main() -> None:
     parser.add_argument("--measure", nargs=2, metavar=("READER", "WORKDIR"), help=argparse.SUPPRESS)
     parser.add_argument("--quick", action="store_true", help="skip the largest case")
     parser.add_argument("--keep", type=Path, help="keep (and reuse) the runs in this directory")
+    parser.add_argument(
+        "--largest", action="store_true",
+        help="only the largest study run's size, streaming reader only (shear_reader_memory_largest.md)",
+    )  # fmt: skip
     args = parser.parse_args()
     if args.measure:
         print(json.dumps(measure(args.measure[0], Path(args.measure[1]))))
+        return
+    if args.largest:
+        measure_largest(args.keep)
         return
     cases = CASES[:-1] if args.quick else CASES
     root = args.keep or Path(tempfile.mkdtemp(prefix="shear_reader_memory_"))

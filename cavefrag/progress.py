@@ -60,7 +60,7 @@ class Progress:
         elapsed = self.clock() - self.start
         fraction = min(done / self.total, 1.0)
         eta = elapsed * (1.0 - fraction) / fraction if fraction > 0 else math.inf
-        amounts = f"{_amount(done)} of {_amount(self.total)} {self.unit}"
+        amounts = f"{_amount(done)} of {_amount(max(self.total, done))} {self.unit}"  # a run may overshoot
         parts = [f"{self.what}: {amounts} ({100.0 * fraction:.0f} %)"]
         parts += [extra] if extra else []
         parts += [f"elapsed {format_duration(elapsed)}", f"ETA {format_duration(eta)}"]

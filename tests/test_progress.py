@@ -38,6 +38,12 @@ def test_a_jump_past_several_steps_gives_one_line():
     assert progress.update(3.9) is None and progress.update(4.0) is not None
 
 
+def test_a_run_past_its_planned_total_never_says_more_done_than_the_total():
+    """The settle runs in whole chunks, so its last step can pass the planned steps."""
+    line = Progress("cave settle", 46_593, "steps", 4_659.3, Clock()).update(46_637)
+    assert line.startswith("cave settle: 46 637 of 46 637 steps (100 %)")
+
+
 def test_bad_totals_are_refused():
     with pytest.raises(ValueError, match="must be positive"):
         Progress("x", 0, "steps", 1)
