@@ -135,7 +135,17 @@ def main() -> None:
             )
     table = pd.DataFrame(rows)
     table.to_csv(out / "cave_rank_vs_seed.csv", index=False)
-    lines = ["| window | comparison | max Δ passing (pp) | Δ P50 | Δ P80 |", "|---|---|---|---|---|"]
+    lines = [
+        "# Drawpoint PSD (sector mean): 1 vs 2 MPI ranks beside two fill seeds",
+        "",
+        "The default mine's 12-month draw, three finished Snakemake runs: "
+        + "; ".join(f"{name}: `{config}`" for name, config in RUNS.items())
+        + ". Largest difference of cumulative passing over the sieves, and of P50 and P80 (relative "
+        "to the 2-rank run). One pair each: each number is one sample of the scatter.",
+        "",
+        "| window | comparison | max Δ passing (pp) | Δ P50 | Δ P80 |",
+        "|---|---|---|---|---|",
+    ]
     lines += [
         f"| {r.window} | {r.comparison} | {r.max_passing_difference_pp:.2g} | {r.p50_difference_pct:.2g} % "
         f"| {r.p80_difference_pct:.2g} % |"
