@@ -154,7 +154,7 @@ def test_every_rule_running_liggghts_takes_threads_and_resources_from_the_one_pl
         )
         script = re.search(r'"\.\./scripts/(\w+\.py)"', body)[1]
         text = (REPO / "workflow" / "scripts" / script).read_text()
-        assert re.search(r"job_launch\(\s*snakemake\.threads, snakemake\.resources", text), script
+        assert re.search(r"job_launch\(\s*snakemake\.threads,\s*snakemake\.resources", text), script
         assert "with mpi_launcher(launcher):" in text and "ranks=snakemake.threads" not in text, script
     others = {rule: body for rule, body in bodies.items() if rule not in LIGGGHTS_RULES}
     for rule, body in others.items():

@@ -53,6 +53,13 @@ trimmed; a shortfall is topped up during the settle."""
 SETTLE_TOP_UP_SHARE = 0.5
 """The settle's top-up layers hold at most this share of the fill (it compacts by ~20 %)."""
 DRAW_LAYER_MARGIN = 1.5
+KE_TOLERANCE = 1.0e-6
+"""At rest: kinetic energy below this fraction of m g H (the column's weight times its height)."""
+SETTLE_EXTENSIONS = 6
+"""Further damped + undamped quarters of the settle the deck may add while the column is still
+moving (a short column rings longer after the drag is lifted than a tall one). The deck tests the
+value that :func:`cavefrag.cave.runs.check_settled` tests: the last averaged row of the settle log
+(kinetic energy over weight × column top)."""
 """Draw layers written: this × the layers that the most elements the draw can take would need."""
 
 
@@ -169,6 +176,8 @@ def deck_values(setup: CaveSetup, files: Mapping[str, str]) -> dict[str, SlotVal
         "settle_damp_steps": setup.settle_steps // 4,
         "settle_rest_steps": setup.settle_steps - fill_steps - setup.settle_steps // 4,
         "settle_drag_n_s_per_m": setup.element_mass_kg(setup.element_radius_m) / SETTLE_DRAG_TIME_S,
+        "settle_extensions": SETTLE_EXTENSIONS,
+        "settle_ke_tolerance": KE_TOLERANCE,
         "thermo_every": 10 * max(setup.settle_steps // 200, 10),
         "average_count": max(setup.settle_steps // 200, 10),
         "event_steps": setup.event_steps,

@@ -1,7 +1,8 @@
 """Cave-sector runs in LIGGGHTS (DESIGN §7): settle the column, then draw it by the schedule.
 
-``run_settle`` builds the meshes, fills the sector, settles it and checks that it is at rest: over
-the last quarter of the settle the kinetic energy must be below ``KE_TOLERANCE`` of the column's
+``run_settle`` builds the meshes, fills the sector, settles it and checks that it is at rest (the deck
+adds damped + undamped quarters, up to ``SETTLE_EXTENSIONS``, while the column still moves): at the
+end of the settle the kinetic energy must be below ``KE_TOLERANCE`` of the column's
 potential energy scale m g H and the base force must not drift by more than ``BASE_DRIFT``; the
 base force plus the side walls' share must carry the weight within ``FORCE_BALANCE``. The draw
 resumes from the restart, so a schedule change does not repeat the fill.
@@ -17,6 +18,7 @@ import numpy as np
 from cavefrag.cave import geometry as geo
 from cavefrag.cave.deck import (
     DRAW_FILES,
+    KE_TOLERANCE,
     MESH_FILES,
     SETTLE_FILES,
     TEMPLATE,
@@ -36,8 +38,6 @@ from cavefrag.liggghts.meshes import write_stl
 from cavefrag.liggghts.runner import run_liggghts
 from cavefrag.progress import ThermoProgress
 
-KE_TOLERANCE = 1.0e-6
-"""At rest: kinetic energy below this fraction of m g H (the column's weight times its height)."""
 BASE_DRIFT = 0.02
 """At rest: the base force changes by less than this fraction over the last quarter of the settle."""
 FORCE_BALANCE = 0.05
@@ -129,6 +129,7 @@ def run_settle(setup: CaveSetup, workdir: str | Path, log_path: str | Path, rank
         expected_elements=setup.expected_elements(),
         fill_elements=int(result.marks["filled_atoms"]),
         top_up_layers=int(result.marks["settle_layers"]),
+        settle_extensions=int(result.marks["settle_extensions"]),
         trimmed_elements=int(float(result.marks["trimmed_atoms"])),
         top_up_layers_written=layers,
         overburden_pa=state["weight_n"] / g.footprint_m2,
