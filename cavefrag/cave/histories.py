@@ -11,7 +11,9 @@ its last sample. Over each strain interval, for every element in the anchor and 
 
 * F from the anchor to the current positions, only common elements as neighbours
   (:func:`cavefrag.cave.kinematics.deformation_gradients`); where F is invalid it is I (no strain);
-* dΓ = equivalent shear strain √(2 E_dev:E_dev) of F; gamma = Σ dΓ;
+* dΓ = √(tr C̄ − 3), C̄ = J^(−2/3) FᵀF: the amount of simple shear with the same isochoric invariant
+  (:func:`cavefrag.cave.kinematics.shear_strain_increment`; exact for a simple shear of any amount);
+  an inverted F (det ≤ 0) counts as invalid; gamma = Σ dΓ;
 * stress_gamma_pa = Σ p̄ dΓ ≈ ∫ p dΓ, p̄ the mean over the interval's two samples of the *mean* stress
   p = tr σ/3 (Cauchy, compression positive, :mod:`cavefrag.cave.stress`): the σ of the shear energy
   E = ξσΓ (paper eq. 6) is taken to be the mean stress;
@@ -47,10 +49,7 @@ from cavefrag.cave import kinematics, stress
 from cavefrag.cave.zones import ZONES, ZoneThresholds, classify_zones
 from cavefrag.liggghts.history import FORMAT_VERSION
 
-STRAIN_MEASURE = (
-    "gamma: sum over sample intervals of sqrt(2 E_dev:E_dev), E = (F^T F - I)/2 the Green-Lagrange strain "
-    "of F, the least-squares deformation gradient of the element's nearest neighbours (I if ill-conditioned)"
-)
+STRAIN_MEASURE = kinematics.SHEAR_STRAIN_MEASURE
 STRESS_MEASURE = (
     "stress_gamma_pa: sum over intervals of the mean stress tr(sigma)/3 (negative values, i.e. tension "
     "from missing wall contacts or collisions, count as 0), averaged over the interval's two "
@@ -267,6 +266,8 @@ class HistoryAccumulator:
         else:  # too few common elements for a neighbourhood: no strain, counted as invalid
             f, ok = np.broadcast_to(np.eye(3), (ie.size, 3, 3)), np.zeros(ie.size, dtype=bool)
         dg, vol = kinematics.shear_strain_increment(f), kinematics.volumetric_strain_increment(f)
+        inverted = ~np.isfinite(dg)  # det F <= 0: no deformation of rock fill; counted as invalid
+        dg, vol, ok = np.where(inverted, 0.0, dg), np.where(inverted, 0.0, vol), ok & ~inverted
         pick = np.ones(ie.size, dtype=bool) if only is None else np.isin(common, only)
         r = end["rows"][ie][pick]
         t = self._table

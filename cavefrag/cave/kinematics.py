@@ -13,6 +13,10 @@ and y and bounded in z):
   It is exact (to round-off) for an affine motion compatible with the periodic box. With a fixed periodic
   box such a motion only has gradients along the bounded axes (for x, y periodic: ∂u/∂z).
 * Green–Lagrange strain E = ½(FᵀF − I); its deviator E_dev = E − tr(E)/3 · I.
+* Shear strain Γ of an interval: the amount of simple shear with the same first invariant of the
+  isochoric right Cauchy–Green tensor C̄ = J^(−2/3) FᵀF (J = det F), Γ = √(tr C̄ − 3) — exact for a
+  simple shear of any amount, λ − 1/λ for a pure shear of stretch λ, 0 for a rotation or an isotropic
+  stretch, and √(2 E_dev:E_dev) to first order.
 """
 
 from __future__ import annotations
@@ -26,6 +30,12 @@ from scipy.spatial import cKDTree
 #: F is flagged invalid (and set to I) where cond(Σ d0 d0ᵀ) = λ_max/λ_min exceeds this: the neighbour
 #: cloud is then thinner than 1 % of its width in some direction (nearly coplanar or collinear).
 MAX_CONDITION = 1.0e4
+SHEAR_STRAIN_MEASURE = (
+    "gamma: sum over strain intervals of sqrt(tr(J^(-2/3) F^T F) - 3), the amount of simple shear with "
+    "the same isochoric deformation invariant (exact for simple shear), F the least-squares deformation "
+    "gradient of the element's nearest neighbours over the interval (I if ill-conditioned or det F <= 0)"
+)
+"""The strain measure in words: written into the histories file and part of the histories key."""
 
 
 def check_periodic(periodic: Sequence[bool]) -> NDArray[np.bool_]:
@@ -148,15 +158,19 @@ def green_lagrange_strain(f: ArrayLike) -> NDArray[np.float64]:
 
 
 def shear_strain_increment(f: ArrayLike) -> NDArray[np.float64]:
-    """Equivalent shear strain γ_eq = √(2 E_dev:E_dev) of the Green–Lagrange strain, shape ``(...)``.
+    """Shear strain Γ = √(tr C̄ − 3), C̄ = J^(−2/3) FᵀF, of each F, shape ``(...)``; NaN where det F ≤ 0.
 
-    For a simple shear of amount γ (F = I + γ e_x⊗e_z) it is γ√(1 + γ²/3), i.e. γ to first order, so it
-    matches the shear cell's Γ = plate travel / gap for small increments. A rigid rotation gives exactly 0
-    (FᵀF = I), and so does an isotropic stretch. It is twice OVITO's von Mises shear strain √J2(E).
+    Γ is the amount γ of the simple shear F = I + γ e_x⊗e_z that has the same tr C̄ (= 3 + γ²), so a
+    simple shear of any amount gives exactly its γ — the shear cell's Γ = plate travel / gap — however
+    large the interval; a pure shear of stretch λ gives λ − 1/λ; a rigid rotation or an isotropic
+    stretch gives 0. To first order it is √(2 E_dev:E_dev) of the Green–Lagrange strain (which for a
+    simple shear is γ√(1 + γ²/3): +53 % at γ = 2).
     """
-    e = green_lagrange_strain(f)
-    dev = e - np.trace(e, axis1=-2, axis2=-1)[..., None, None] / 3.0 * np.eye(3)
-    return np.sqrt(2.0 * np.einsum("...ij,...ij->...", dev, dev))
+    grad = _gradients(f)
+    det = np.linalg.det(grad)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        trace = np.einsum("...ki,...ki->...", grad, grad) * np.abs(det) ** (-2.0 / 3.0)
+    return np.where(det > 0.0, np.sqrt(np.maximum(trace - 3.0, 0.0)), np.nan)
 
 
 def volumetric_strain_increment(f: ArrayLike) -> NDArray[np.float64]:

@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 
 from cavefrag.cave.geometry import SectorGeometry
+from cavefrag.cave.kinematics import SHEAR_STRAIN_MEASURE
 from cavefrag.cave.packing import mean_element_volume_m3
 from cavefrag.comminution.energy import bulk_density
 from cavefrag.config import config_hash
@@ -143,7 +144,7 @@ class CaveDemKeys:
 
     @property
     def histories_hash(self) -> str:
-        return config_hash({"draw": self.draw_hash, "zones": self.zones})
+        return config_hash({"draw": self.draw_hash, "zones": self.zones, "strain": SHEAR_STRAIN_MEASURE})
 
 
 @dataclass(frozen=True)

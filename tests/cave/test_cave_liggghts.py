@@ -139,7 +139,6 @@ def test_elements_drawn_from_above_the_drawpoint_sheared_more_than_stagnant_corn
     assert gamma_drawn > 1.5 * gamma_corner, (gamma_drawn, gamma_corner)
 
 
-
 def test_walls_carry_part_of_the_weight_and_the_base_the_rest(isolated: dict) -> None:
     settle = isolated["settle"]
     assert 0.02 < settle["wall_share"] < 0.6
@@ -279,8 +278,4 @@ def test_strain_of_a_homogeneous_deformation_of_the_real_packing_is_recovered(dr
     expected = np.eye(3)
     expected[0, 2] = gamma
     np.testing.assert_allclose(F[valid], np.broadcast_to(expected, F[valid].shape), atol=1e-9)
-    green = 0.5 * (expected.T @ expected - np.eye(3))
-    deviator = green - np.trace(green) / 3.0 * np.eye(3)
-    closed_form = np.sqrt(2.0 * np.sum(deviator * deviator))
-    np.testing.assert_allclose(shear_strain_increment(F[valid]), closed_form, rtol=1e-9)
-    assert closed_form == pytest.approx(gamma, rel=1e-3)
+    np.testing.assert_allclose(shear_strain_increment(F[valid]), gamma, rtol=1e-9)

@@ -13,11 +13,11 @@ from cavefrag.cave import histories
 from cavefrag.cave.histories import HistoryAccumulator, Sample, iter_samples, read_element_table
 from cavefrag.cave.zones import ZoneThresholds
 from cavefrag.liggghts.history import FORMAT_VERSION, read_history, units_of
-from tests.cave.test_kinematics import CAVE, deform, packing, simple_shear
+from tests.cave.test_kinematics import BOUNDED, CAVE, deform, packing, simple_shear
 
 PHI = 0.6
 GAMMA = 0.05
-D_GAMMA = GAMMA * math.sqrt(1.0 + GAMMA**2 / 3.0)  # exact equivalent shear strain of each step
+D_GAMMA = GAMMA  # the shear strain of each simple-shear step (exact for simple shear)
 SHEARING = ZoneThresholds(shear_rate_per_month=0.01, speed_m_per_month=1e3)
 MONTHS = (0.0, 1.5, 3.0)
 PRESSURES = (1.0e6, 2.0e6, 4.0e6)
@@ -152,7 +152,7 @@ def test_file_units_attrs_and_lazy_samples(tmp_path):
     assert attrs["format_version"] == FORMAT_VERSION and attrs["run"] == "test" and attrs["n_samples"] == 3
     assert attrs["solid_fraction"] == PHI and attrs["n_neighbours"] == 12
     assert attrs["zone_shear_rate_per_month"] == 0.01 and "mean stress" in attrs["stress_measure"]
-    assert "Green-Lagrange" in attrs["strain_measure"]
+    assert "tr(J^(-2/3) F^T F) - 3" in attrs["strain_measure"]
     assert not (tmp_path / "sub" / ".h.h5.tmp").exists()
     read = read_element_table(path, expected_hash="abc")
     assert read.keys() == table.keys()
@@ -271,7 +271,7 @@ def test_strain_interval_measures_the_whole_interval_and_the_partial_one_of_a_dr
     for sample in samples:
         acc.add(sample)
     table = acc.close()
-    whole = 2 * GAMMA * math.sqrt(1.0 + (2 * GAMMA) ** 2 / 3.0)
+    whole = 2 * GAMMA
     drawn = table["id"] == ids[0]
     np.testing.assert_allclose(table["gamma"][~drawn], whole, rtol=1e-9)
     np.testing.assert_allclose(table["gamma"][drawn], D_GAMMA, rtol=1e-9)
@@ -280,6 +280,23 @@ def test_strain_interval_measures_the_whole_interval_and_the_partial_one_of_a_dr
     np.testing.assert_allclose(table["months_shearing"][drawn], 1.5)
     starts = [int(data["interval_start"][0]) for _, data in iter_samples(tmp_path / "h.h5")]
     assert starts == [-1, -1, 0]
+
+
+def test_simple_shear_of_two_over_one_interval_is_recovered(tmp_path):
+    """An imposed homogeneous simple shear γ = 2 between two samples (one strain interval) gives every
+    element Γ = 2 (the Green–Lagrange √(2 E_dev:E_dev) gave 3.06) and ∫p dΓ = p Γ."""
+    ids, radius, positions, lo, hi = scene()
+    # walls all round: a shear of 2 moves elements by more than half the periodic box length
+    sheared = deform(positions[0], simple_shear(2.0), (hi + lo) / 2, lo, hi, BOUNDED, (0.0, 0.0, 0.0))
+    samples = [make_sample(0.0, ids, positions[0], radius, 1e6), make_sample(1.0, ids, sheared, radius, 1e6)]
+    with HistoryAccumulator(tmp_path / "g.h5", lo, hi, BOUNDED, PHI, SHEARING, config_hash="abc") as acc:
+        for sample in samples:
+            acc.add(sample)
+    table = read_element_table(tmp_path / "g.h5")
+    assert np.all(table["n_invalid_intervals"] == 0)
+    np.testing.assert_allclose(table["gamma"], 2.0, rtol=0.05)
+    np.testing.assert_allclose(table["gamma"], 2.0, rtol=1e-9)  # exact for an affine motion
+    np.testing.assert_allclose(table["stress_gamma_pa"], 2.0e6, rtol=1e-9)
 
 
 def test_tension_adds_no_shear_work(tmp_path):

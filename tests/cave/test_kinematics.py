@@ -47,6 +47,10 @@ def seam_elements(x0, lo, hi, periodic, k=12):
     return np.flatnonzero(crosses.any(axis=(1, 2)))
 
 
+ROUND_OFF = 1e-7
+"""Γ = √(tr C̄ − 3) of a rotation or an isotropic stretch: the square root of a round-off of ~1e-16."""
+
+
 def simple_shear(gamma, i=0, j=2):
     grad = np.eye(3)
     grad[i, j] = gamma
@@ -97,8 +101,7 @@ def test_simple_shear_with_wrapping(gamma):
     seams = seam_elements(x0, lo, hi, CAVE)
     assert valid.all() and seams.size > 100
     np.testing.assert_allclose(f, np.broadcast_to(grad, f.shape), rtol=0, atol=1e-10)
-    closed = gamma * math.sqrt(1.0 + gamma**2 / 3.0)  # exact √(2 E_dev:E_dev) for F = I + γ e_x⊗e_z
-    np.testing.assert_allclose(shear_strain_increment(f), closed, rtol=1e-9)
+    np.testing.assert_allclose(shear_strain_increment(f), gamma, rtol=1e-9)  # exact for simple shear
     np.testing.assert_allclose(volumetric_strain_increment(f), 0.0, atol=1e-12)
 
 
@@ -124,31 +127,51 @@ def test_pure_shear_isotropic_compression_and_rotation_in_bounded_box():
         "rotation": rotation_z(10.0),
         "shear_xy": simple_shear(0.1, 0, 1),
     }
-    a, b = (lam**2 - 1.0) / 2.0, (lam**-2 - 1.0) / 2.0
-    gamma = {
-        "pure_shear": math.sqrt(2.0 / 3.0 * ((a - b) ** 2 + a**2 + b**2)),  # 2 E_dev:E_dev = 4 J2(E)
-        "isotropic": 0.0,
-        "rotation": 0.0,
-        "shear_xy": 0.1 * math.sqrt(1.0 + 0.01 / 3.0),
-    }
+    gamma = {"pure_shear": lam - 1.0 / lam, "isotropic": 0.0, "rotation": 0.0, "shear_xy": 0.1}
     volume = {"pure_shear": 0.0, "isotropic": 0.98**3 - 1.0, "rotation": 0.0, "shear_xy": 0.0}
     for name, grad in cases.items():
         f, valid = deformation_gradients(x0, deform(x0, grad, centre, lo, hi, BOUNDED), lo, hi, BOUNDED)
         assert valid.all(), name
         np.testing.assert_allclose(f, np.broadcast_to(grad, f.shape), rtol=0, atol=1e-10, err_msg=name)
-        np.testing.assert_allclose(shear_strain_increment(f), gamma[name], 1e-9, 1e-12, err_msg=name)
+        np.testing.assert_allclose(shear_strain_increment(f), gamma[name], 1e-9, ROUND_OFF, err_msg=name)
         np.testing.assert_allclose(volumetric_strain_increment(f), volume[name], atol=1e-12, err_msg=name)
 
 
 def test_rigid_rotation_gives_zero_shear_strain():
     rot = rotation_z(10.0) @ np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]])
-    assert np.all(shear_strain_increment(np.stack([rot, rotation_z(10.0)])) < 1e-12)
+    assert np.all(shear_strain_increment(np.stack([rot, rotation_z(10.0)])) < ROUND_OFF)
     np.testing.assert_allclose(green_lagrange_strain(rot), 0.0, atol=1e-15)
 
 
 def test_small_simple_shear_matches_plate_travel_over_gap():
     for gamma in (1e-3, 1e-4):
         assert shear_strain_increment(simple_shear(gamma, 1, 2)) == pytest.approx(gamma, rel=gamma**2)
+
+
+@pytest.mark.parametrize("gamma", [0.5, 2.0, 5.0])
+def test_large_simple_shear_is_recovered_exactly(gamma):
+    """One F over a long interval: the Green–Lagrange √(2 E_dev:E_dev) gives γ√(1 + γ²/3) (+53 % at
+    γ = 2); the isochoric-invariant measure gives γ, also under a superposed rotation and dilation."""
+    grad = simple_shear(gamma)
+    e = green_lagrange_strain(grad)
+    dev = e - np.trace(e) / 3.0 * np.eye(3)
+    assert math.sqrt(2.0 * np.sum(dev * dev)) == pytest.approx(gamma * math.sqrt(1.0 + gamma**2 / 3.0))
+    moved = 1.1 * rotation_z(25.0) @ grad
+    np.testing.assert_allclose(shear_strain_increment(np.stack([grad, moved])), gamma, rtol=1e-12)
+
+
+def test_small_strain_limit_is_the_deviatoric_norm():
+    rng = np.random.default_rng(4)
+    for _ in range(20):
+        h = 1e-5 * rng.standard_normal((3, 3))
+        e = 0.5 * (h + h.T)
+        dev = e - np.trace(e) / 3.0 * np.eye(3)
+        expected = math.sqrt(2.0 * np.sum(dev * dev))
+        assert shear_strain_increment(np.eye(3) + h) == pytest.approx(expected, rel=1e-3)
+
+
+def test_inverted_gradient_has_no_strain_value():
+    assert np.isnan(shear_strain_increment(np.diag([1.0, 1.0, -1.0])))
 
 
 def reference_gradients(x0, x1, lo, hi, periodic, k):

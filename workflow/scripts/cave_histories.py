@@ -3,8 +3,12 @@
 import json
 from pathlib import Path
 
+import h5py
+import numpy as np
+
 from cavefrag.cave.draw_log import write_draw_log
 from cavefrag.cave.elements import build_histories, inertial_numbers
+from cavefrag.cave.energy_check import shear_work_against_gravity
 from cavefrag.cave.setup import CaveSetup
 from cavefrag.cave.zones import ZoneThresholds
 from cavefrag.logsetup import log_to
@@ -41,5 +45,8 @@ summary = {
     "atom_steps_per_s": draw["atom_steps_per_s"],
     "draw_wall_time_s": draw["wall_time_s"],
 }
+with h5py.File(snakemake.output.histories, "r") as h5:
+    solid_fraction = float(h5.attrs["solid_fraction"])
+summary["energy_bound"] = shear_work_against_gravity(table, solid_fraction, np.isin(table["id"], drawn_ids))
 log.info("histories: %s", summary)
 write_json(snakemake.output.summary, summary)
