@@ -62,7 +62,9 @@ measured:             # no sieving of this illustrative mine: a SYNTHETIC set sh
 uncertainty:          # bands and Sobol indices (docs/uncertainty.md): ILLUSTRATIVE spreads, not measured ones
   samples: 1024       # Sobol base samples: 1024 x (14 inputs + 2) = 16 384 model runs, ~11 s
   inputs:             # centred on this file's values; relative spreads follow an edited value
-    cave.shear_efficiency_xi: {distribution: from_backanalysis}   # normal from its 95 % interval
+    # the paper's range, 2-5 % of the frictional work (its §4): this mine's synthetic sieving cannot
+    # identify ξ (the slip work the DEM measures breaks little; see xi_backanalysis.json)
+    cave.shear_efficiency_xi: {distribution: uniform, low: 0.02, high: 0.05}
     ore.a_pct: {distribution: normal, relative_sd: 0.05}
     ore.b_t_per_kwh: {distribution: normal, relative_sd: 0.10}
     ore.t_family.scale: {distribution: normal, relative_sd: 0.05}

@@ -11,6 +11,15 @@ import math
 from collections.abc import Mapping
 from pathlib import Path
 
+from cavefrag.cave.energy_dumps import (
+    ATOM_COLUMNS,
+    ENERGY_FILES,
+    PAIR_COLUMNS,
+    PAIR_KEYWORDS,
+    WALL_COLUMNS,
+    WALL_KEYWORDS,
+    energy_columns,
+)
 from cavefrag.cave.packing import (
     FILL_STREAM,
     LAYER_FILL_FRACTION,
@@ -22,7 +31,7 @@ from cavefrag.cave.packing import (
 )
 from cavefrag.cave.setup import DECK_SOURCES, SETTLE_DRAG_TIME_S, TOP_UP_EVERY_S, CaveSetup, drawpoint_zones
 from cavefrag.constants import STANDARD_GRAVITY_M_S2
-from cavefrag.liggghts.decks import Choice, DeckPath, Records, SlotValue
+from cavefrag.liggghts.decks import Choice, DeckPath, Identifiers, Records, SlotValue
 from cavefrag.liggghts.timestep import DECK_CHECK_SLACK
 
 TEMPLATE = DECK_SOURCES[0].name
@@ -45,6 +54,7 @@ DRAW_FILES = {
     "drawn_prefix": "drawn/dp",
     "drawn_restart_file": "drawn.restart",
     "layer_prefix": "top_up/draw_",
+    **ENERGY_FILES,
 }
 FILL_SOLID_FRACTION = 0.6
 """Solid fraction that sizes the fill: what the DEM's column settles to (0.598 measured on the
@@ -182,6 +192,12 @@ def deck_values(setup: CaveSetup, files: Mapping[str, str]) -> dict[str, SlotVal
         "average_count": max(setup.settle_steps // 200, 10),
         "event_steps": setup.event_steps,
         "sample_every_steps": setup.event_steps * setup.sample_every_events,
+        "energy_every_steps": setup.energy_every_steps,
+        "energy_pair_keywords": Identifiers(PAIR_KEYWORDS),
+        "energy_wall_keywords": Identifiers(WALL_KEYWORDS),
+        "energy_atom_columns": Identifiers(ATOM_COLUMNS),
+        "energy_pair_columns": Identifiers(energy_columns("pgl", PAIR_COLUMNS)),
+        "energy_wall_columns": Identifiers(energy_columns("wgl", WALL_COLUMNS)),
         "max_events": setup.max_events(),
         "hang_up_idle_events": setup.hang_up_idle_events(),
         "total_rate_kg_per_month": setup.total_rate_kg_per_month,

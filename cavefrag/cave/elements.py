@@ -21,7 +21,8 @@ import pandas as pd
 from numpy.typing import NDArray
 
 from cavefrag.cave.draw_log import DrawLog, read_draw_log
-from cavefrag.cave.histories import HistoryAccumulator, Sample, iter_samples
+from cavefrag.cave.energy import WORK_TABLE, read_work_table
+from cavefrag.cave.histories import WORK_FIELDS, HistoryAccumulator, Sample, iter_samples
 from cavefrag.cave.setup import FRAME_COLUMNS, CaveSetup, air_gap_at
 from cavefrag.cave.zones import SHEARING, ZoneThresholds
 from cavefrag.liggghts.dumps import DumpFrame, dump_files, read_dump_file
@@ -115,7 +116,7 @@ def build_histories(
             progress.update(done)
             steps.append(step)
         assert accumulator is not None
-        table = accumulator.close()
+        table = accumulator.close(read_work_table(workdir / WORK_TABLE))
     except BaseException:
         if accumulator is not None:
             accumulator.abort()
@@ -141,6 +142,8 @@ def drawn_loading(
     out["fall_height_m"] = air_gap_at(out["entry_month"].to_numpy(), air_gap_m, air_gap_table)
     out["gamma"] = np.asarray(table["gamma"])[rows]
     out["stress_gamma_pa"] = np.asarray(table["stress_gamma_pa"])[rows]
+    for name in WORK_FIELDS:
+        out[name] = np.asarray(table[name])[rows]
     out["max_mean_stress_pa"] = np.maximum(np.asarray(table["max_mean_stress_pa"])[rows], 0.0)
     for name in ("months_plug", "months_shearing", "months_stagnant"):
         out[name] = np.asarray(table[name])[rows]

@@ -22,7 +22,8 @@ def shear_work_against_gravity(
     table: Mapping[str, np.ndarray], solid_fraction: float, drawn: np.ndarray | None = None
 ) -> dict[str, float]:
     """Sums (J) over all tracked elements and means (J/kg) over ``drawn`` (a boolean mask of the table
-    rows, default all): gravity release, continuum shear work and their ratio."""
+    rows, default all): gravity release, continuum shear work, the slip work measured at the contacts
+    (``slip_work_j``, if the table has it) and their ratios."""
     mass = np.asarray(table["mass_kg"], dtype=float)
     drop = table["first_position_m"][:, 2] - table["last_position_m"][:, 2]
     gravity = mass * STANDARD_GRAVITY_M_S2 * drop
@@ -30,7 +31,12 @@ def shear_work_against_gravity(
     work = np.asarray(table["stress_gamma_pa"], dtype=float) * volume
     rows = np.ones(mass.size, dtype=bool) if drawn is None else np.asarray(drawn, dtype=bool)
     total_gravity = float(gravity.sum())
+    slip = np.asarray(table["slip_work_j"], dtype=float) if "slip_work_j" in table else np.zeros(mass.size)
     return {
+        "measured_slip_work_j": float(slip.sum()),
+        "measured_slip_over_gravity": float(slip.sum() / total_gravity) if total_gravity > 0 else math.nan,
+        "continuum_over_measured_slip": float(work.sum() / slip.sum()) if slip.sum() > 0 else math.nan,
+        "drawn_measured_slip_work_j_per_kg": float(slip[rows].sum() / mass[rows].sum()),
         "gravity_release_j": total_gravity,
         "continuum_shear_work_j": float(work.sum()),
         "continuum_over_gravity": float(work.sum() / total_gravity) if total_gravity > 0 else math.nan,

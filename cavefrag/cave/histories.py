@@ -49,6 +49,9 @@ from cavefrag.cave import kinematics, stress
 from cavefrag.cave.zones import ZONES, ZoneThresholds, classify_zones
 from cavefrag.liggghts.history import FORMAT_VERSION
 
+WORK_FIELDS = ("slip_work_j", "damping_work_j", "rolling_work_j")
+"""Frictional work per element measured in the DEM's contacts (J, :mod:`cavefrag.cave.energy`)."""
+
 STRAIN_MEASURE = kinematics.SHEAR_STRAIN_MEASURE
 STRESS_MEASURE = (
     "stress_gamma_pa: sum over intervals of the mean stress tr(sigma)/3 (negative values, i.e. tension "
@@ -66,6 +69,7 @@ ELEMENT_FIELDS: dict[str, tuple[str, type, tuple[int, ...], float]] = {
     "mass_kg": ("kg", _F, (), _NAN), "radius_m": ("m", _F, (), _NAN),
     "gamma": ("1", _F, (), 0.0), "stress_gamma_pa": ("Pa", _F, (), 0.0),
     "max_mean_stress_pa": ("Pa", _F, (), -np.inf), "max_octahedral_shear_stress_pa": ("Pa", _F, (), -np.inf),
+    **{name: ("J", _F, (), 0.0) for name in WORK_FIELDS},
     **{f"months_{zone}": ("month", _F, (), 0.0) for zone in ZONES},
 }  # fmt: skip
 SAMPLE_UNITS = {"id": "1", "x_m": "m", "y_m": "m", "z_m": "m", "mean_stress_pa": "Pa",
@@ -287,13 +291,24 @@ class HistoryAccumulator:
                 t[f"months_{zone}"][r[codes[pick] == code]] += dm
         return ia, ie, dg, vol, ok, codes
 
-    def close(self) -> dict[str, np.ndarray]:
-        """Write ``elements/<name>`` (rows sorted by id), rename the file into place; return the table."""
+    def close(self, work: Mapping[str, ArrayLike] | None = None) -> dict[str, np.ndarray]:
+        """Write ``elements/<name>`` (rows sorted by id), rename the file into place; return the table.
+
+        ``work``: the frictional work (J) the DEM measured per element (:mod:`cavefrag.cave.energy`),
+        columns ``id`` and :data:`WORK_FIELDS`; elements it does not name keep 0."""
         with self._aborting() as h5:
             if self._n_samples == 0:
                 raise ValueError(f"history {self.path}: no samples were added")
             order = np.argsort(self._table["id"])
             table = {key: values[order] for key, values in self._table.items()}
+            if work is not None:
+                ids = np.asarray(work["id"], dtype=np.int64)
+                rows = np.searchsorted(table["id"], ids)
+                found = (rows < table["id"].size) & (
+                    table["id"][np.minimum(rows, table["id"].size - 1)] == ids
+                )
+                for name in WORK_FIELDS:
+                    table[name][rows[found]] = np.asarray(work[name], dtype=float)[found]
             for key, values in table.items():
                 _dataset(h5, f"elements/{key}", values, ELEMENT_FIELDS[key][0])
             h5.attrs["n_samples"], h5.attrs["n_elements"] = self._n_samples, table["id"].size

@@ -28,6 +28,7 @@ from cavefrag.cave.deck import (
     write_element_files,
 )
 from cavefrag.cave.draw_log import read_draw_log
+from cavefrag.cave.energy import WORK_TABLE, meter_for, write_work_table
 from cavefrag.cave.packing import DRAW_STREAM, SETTLE_STREAM
 from cavefrag.cave.progress import DrawProgress
 from cavefrag.cave.setup import CaveSetup
@@ -159,15 +160,24 @@ def run_draw(
         if settle_dir.resolve() != workdir.resolve():
             (workdir / name).parent.mkdir(parents=True, exist_ok=True)
             shutil.copyfile(settle_dir / name, workdir / name)
-    for folder in ("frames", "drawn", "top_up"):
+    for folder in ("frames", "drawn", "top_up", "energy"):
         for old in (workdir / folder).glob("*"):
             old.unlink()
     layers = write_element_files(setup, workdir, DRAW_STREAM)
     deck = write_deck(workdir / "draw.in", render_template(TEMPLATE, "draw", deck_values(setup, DRAW_FILES)))
     progress = DrawProgress(setup.draw_months, setup.event_steps)
+    meter = meter_for(setup, workdir)
     result = run_liggghts(
-        deck, workdir, log_path, ranks=ranks, output_dirs=("frames", "drawn"), on_line=progress.line
+        deck,
+        workdir,
+        log_path,
+        ranks=ranks,
+        output_dirs=("frames", "drawn", "energy"),
+        on_line=progress.line,
     )
+    meter.start_step = int(result.marks["draw_start_step"])
+    budget = meter.finish()
+    write_work_table(workdir / WORK_TABLE, meter.work_table())
     marks = result.marks
     log = read_draw_log(workdir / "drawn", setup.rates_kg_per_month)
     drawn = log.table.groupby("drawpoint")["mass_kg"].sum()
@@ -186,6 +196,7 @@ def run_draw(
         "top_up_layers_written": layers,
         "wall_time_s": result.wall_time_s,
         "atom_steps_per_s": result.atom_steps_per_s,
+        "energy_budget": budget,
     }
     check_draw_complete(summary, setup)
     return summary

@@ -83,7 +83,7 @@ DRAW_CONFIG_KEYS: dict[str, tuple[str, ...]] = {
 """What the draw reads in addition; a schedule change re-runs the draw, not the fill."""
 NO_DRAW = {"mine": {"draw_rate_t_per_day": 300.0, "report_months": [1.0]},
            "cave": {"draw": {"rate_factors": None, "event_steps": 400, "extraction_height_m": None,
-                             "sample_every_events": 1}}}  # fmt: skip
+                             "sample_every_events": 1, "energy_every_steps": 100}}}  # fmt: skip
 """Draw values of a setup that only settles (they do not enter the settle deck)."""
 
 
@@ -103,6 +103,7 @@ DECK_SOURCES = (
     Path(__file__).with_name("packing.py"),
     Path(__file__).with_name("deck.py"),
     Path(__file__).with_name("geometry.py"),
+    Path(__file__).with_name("energy_dumps.py"),
 )
 """The deck template and the modules that write its slot values, the element files and the meshes it
 reads: their text is part of every cave DEM key, so a change of the deck re-runs the DEM."""
@@ -163,6 +164,7 @@ class CaveSetup:
     event_steps: int
     extraction_height_m: float
     sample_every_events: int
+    energy_every_steps: int
     kn_n_per_m: float
     kt_n_per_m: float
     restitution: float
@@ -222,6 +224,7 @@ class CaveSetup:
             event_steps=draw["event_steps"],
             extraction_height_m=draw["extraction_height_m"] or 3.0 * radius,
             sample_every_events=draw["sample_every_events"],
+            energy_every_steps=draw["energy_every_steps"],
             kn_n_per_m=contact["kn_n_per_m"],
             kt_n_per_m=contact["kt_ratio"] * contact["kn_n_per_m"],
             restitution=contact["restitution"],
@@ -273,6 +276,11 @@ class CaveSetup:
     def check(self) -> None:
         """Refuse a timestep beyond the critical times and an opening an element cannot pass."""
         check_timestep(self.timestep_s, self.time_limits_s(), self.rayleigh_fraction)
+        if self.event_steps % self.energy_every_steps:
+            raise ValueError(
+                f"config key 'cave.draw.energy_every_steps' = {self.energy_every_steps!r} must divide "
+                f"cave.draw.event_steps = {self.event_steps!r} (the energy budget is closed at every event)"
+            )
         if self.geometry.opening_m < 2.0 * self.radius_large_m:
             raise ValueError(
                 f"config key 'cave.sector.opening_m' = {self.geometry.opening_m!r}: narrower than the "

@@ -69,16 +69,20 @@ def window_index(months: ArrayLike, windows: Sequence[Window]) -> NDArray[np.int
 def element_loading(drawn: pd.DataFrame, void_ratio: float) -> ElementLoading:
     """Each drawn element's own loading from its row of the drawn-element table.
 
-    Shear: eq. (6) integrates ξ σ dΓ along the path; the products take σ·Γ, so σ is the
-    path-averaged mean stress ∫σdΓ / Γ (0 where Γ = 0) and Γ the accumulated strain.
+    Shear: eq. (6)'s ξσΓ is ξ times the frictional work per unit bulk volume; σΓ is the slip work
+    measured at the element's contacts in the DEM (``slip_work_j``, :mod:`cavefrag.cave.energy`) over
+    the element's bulk volume (4/3)πR³(1 + e), so that ξσΓ/ρ_bulk = ξ × slip work per kg: the shear
+    energy can never exceed what the draw dissipated by friction. The products take σ·Γ; Γ is the
+    accumulated strain (1 where it is 0) and σ = slip work per bulk volume / Γ.
     """
     gamma = drawn["gamma"].to_numpy(float)
-    integral = drawn["stress_gamma_pa"].to_numpy(float)
-    sigma = np.divide(integral, gamma, out=np.zeros_like(integral), where=gamma > 0.0)
+    volume = 4.0 / 3.0 * np.pi * drawn["radius_m"].to_numpy(float) ** 3 * (1.0 + float(void_ratio))
+    work_density = drawn["slip_work_j"].to_numpy(float) / volume
+    strain = np.where(gamma > 0.0, gamma, 1.0)
     return ElementLoading(
         fall_height_m=drawn["fall_height_m"].to_numpy(float),
-        normal_stress_pa=sigma,
-        shear_strain=gamma,
+        normal_stress_pa=work_density / strain,
+        shear_strain=strain,
         octahedral_stress_pa=drawn["max_mean_stress_pa"].to_numpy(float),
         void_ratio=np.full(len(drawn), float(void_ratio)),
     )

@@ -25,7 +25,7 @@ from cavefrag.config import load_config
 from cavefrag.constants import STANDARD_GRAVITY_M_S2
 from cavefrag.hybrid.backanalysis import fit_xi, synthetic_measured
 from cavefrag.hybrid.prediction import DrawnSector
-from cavefrag.hybrid.products import CaveMaterial, cave_products
+from cavefrag.hybrid.products import CaveMaterial, cave_products, specific_energies
 from cavefrag.hybrid.windows import element_loading
 
 pytestmark = pytest.mark.liggghts
@@ -118,13 +118,13 @@ def isolated(tmp_path_factory: pytest.TempPathFactory) -> dict:
     setup = setup_of(cfg)
     root = tmp_path_factory.mktemp("isolated")
     settle = run_settle(setup, root, root / "settle.log")
-    run_draw(setup, root, root, root / "draw.log")
+    summary = run_draw(setup, root, root, root / "draw.log")
     zones = cfg["cave"]["zones"]
     thresholds = ZoneThresholds(zones["shear_rate_per_month"], zones["speed_m_per_month"])
     log, table, _ = build_histories(
         setup, root, root / "histories.h5", thresholds, 12, "test", zones["strain_interval_months"]
     )
-    return {"setup": setup, "settle": settle, "log": log, "table": table}
+    return {"setup": setup, "settle": settle, "log": log, "table": table, "summary": summary}
 
 
 def test_elements_drawn_from_above_the_drawpoint_sheared_more_than_stagnant_corners(isolated: dict) -> None:
@@ -139,12 +139,48 @@ def test_elements_drawn_from_above_the_drawpoint_sheared_more_than_stagnant_corn
     assert gamma_drawn > 1.5 * gamma_corner, (gamma_drawn, gamma_corner)
 
 
+def energy_budget_holds(summary: dict, table: dict) -> dict:
+    """The draw's budget closes within ±5 %, the per-element works add up to its channels, and no
+    frictional work exceeds what the draw dissipated."""
+    budget = summary["energy_budget"]
+    assert budget["frames"] > 10 and budget["energy_every_steps"] == 100
+    assert budget["dissipated_j"] > 0.0
+    assert budget["closure"] == pytest.approx(1.0, abs=0.05), budget
+    # the budget's own terms: gravity − ΔKE − Δelastic = dissipated, event by event
+    balance = budget["gravity_work_j"] - budget["kinetic_energy_change_j"] - budget["elastic_energy_change_j"]
+    assert balance == pytest.approx(budget["dissipated_j"], rel=1e-9)
+    for channel in ("slip", "damping", "rolling"):
+        assert table[f"{channel}_work_j"].sum() == pytest.approx(budget[f"{channel}_j"], rel=1e-9)
+        assert budget[f"{channel}_j"] > 0.05 * budget["measured_dissipation_j"]  # every channel acts
+    assert budget["pair_j"] + budget["wall_j"] == pytest.approx(budget["measured_dissipation_j"], rel=1e-9)
+    assert table["slip_work_j"].sum() < budget["dissipated_j"]
+    return budget
+
+
+def test_isolated_draw_closes_its_energy_budget_with_side_walls(isolated: dict) -> None:
+    budget = energy_budget_holds(isolated["summary"], isolated["table"])
+    assert budget["wall_j"] > 0.05 * budget["measured_dissipation_j"]  # floor, gates and side walls
+
+
 def test_walls_carry_part_of_the_weight_and_the_base_the_rest(isolated: dict) -> None:
     settle = isolated["settle"]
     assert 0.02 < settle["wall_share"] < 0.6
     corrected = settle["overburden_pa"] * (1.0 - settle["wall_share"])
     assert settle["base_stress_pa"] == pytest.approx(corrected, rel=0.2)
     assert settle["force_balance_error"] < 0.05
+
+
+def test_draw_closes_its_energy_budget_and_eq6_never_exceeds_it(draw: dict, sector: tuple) -> None:
+    """Eq. (6) takes ξ × the measured slip work: summed over the drawn elements at ξ = 1 it stays below
+    the slip work of all elements, itself below the dissipation the budget gives."""
+    budget = energy_budget_holds(draw["summary"], draw["table"])
+    built, _, cfg = sector
+    _, shear = specific_energies(
+        element_loading(built.drawn, built.void_ratio), CaveMaterial.from_config(cfg, xi=1.0)
+    )
+    mass = built.drawn["mass_kg"].to_numpy(float)
+    np.testing.assert_allclose(shear * mass, built.drawn["slip_work_j"], rtol=1e-9)
+    assert float(np.sum(shear * mass)) <= draw["table"]["slip_work_j"].sum() <= budget["dissipated_j"]
 
 
 def test_settled_base_stress_carries_the_overburden(draw: dict) -> None:
@@ -215,15 +251,17 @@ def test_no_air_gap_removes_the_impact_stage_exactly(sector: tuple) -> None:
 
 
 def test_full_shear_efficiency_is_finer_and_mass_is_conserved(sector: tuple) -> None:
-    """40 m of column carries ~0.3 MPa: ξ = 1 breaks visibly more than 0.05 (the default mine's 200 m
-    column gives 6-month P50s of 0.30 m against 0.06 m)."""
+    """ξ = 1 (all the slip work measured at the contacts goes into breakage) is finer than ξ = 0.05.
+    40 m of column drawn for a month dissipates only ~0.1–0.2 kJ/kg by slip, so even ξ = 1 moves
+    P50 by a few per cent (2.4 % measured on 2026-12-21); with the continuum ∫p dΓ, 5× the measured
+    slip, it moved P50 by more than 10 %."""
     built, grid, cfg = sector
     low = built.predict(CaveMaterial.from_config(cfg, xi=0.05))
     high = built.predict(CaveMaterial.from_config(cfg, xi=1.0))
     for k in range(len(built.windows)):
         p50_low = psd.size_at_passing(grid, low.sector["drawpoint"][k], 0.5)
         p50_high = psd.size_at_passing(grid, high.sector["drawpoint"][k], 0.5)
-        assert p50_high < 0.9 * p50_low, (p50_low, p50_high)
+        assert p50_high < 0.99 * p50_low, (p50_low, p50_high)
         for prediction in (low, high):
             for stage, psds in prediction.sector.items():
                 assert abs(psds[k].sum() - 1.0) < 1e-12, stage
@@ -236,15 +274,18 @@ def test_back_analysis_recovers_the_generating_xi_of_a_synthetic_set(sector: tup
     def predict(xi: float) -> np.ndarray:
         return psd.passing(built.predict(CaveMaterial.from_config(cfg, xi=xi)).sector["drawpoint"])
 
-    truth = built.predict(CaveMaterial.from_config(cfg, xi=0.05)).sector["drawpoint"]
-    measured = [synthetic_measured(psd.passing_at(grid, truth[k], sieves), sieves, 0.01, k) for k in range(2)]
+    # ξ is the fraction of the slip work measured at the contacts; 40 m of column drawn for a month
+    # dissipates so little (~0.1–0.2 kJ/kg) that a sieving noise of 1 % hides ξ = 0.05 altogether:
+    # the fit is shown a larger share and finer sieving noise
+    truth_xi, noise = 0.3, 0.002
+    truth = built.predict(CaveMaterial.from_config(cfg, xi=truth_xi)).sector["drawpoint"]
+    measured = [
+        synthetic_measured(psd.passing_at(grid, truth[k], sieves), sieves, noise, k) for k in range(2)
+    ]
     fit = fit_xi(predict, measured, grid.upper_m)
     assert fit.identifiable
-    assert fit.interval_low <= 0.05 <= fit.interval_high
-    # bounded on both sides, well inside the search bounds (1e-4, 1): the tiny sector's drawn elements
-    # shear little (mean Γ ~ 3 since Γ is exact for simple shear, half the Green–Lagrange value), so
-    # the 95 % interval spans a factor ~4 here (3.9 measured on 2026-12-21)
-    assert fit.interval_high / fit.interval_low < 5.0
+    assert fit.interval_low <= truth_xi <= fit.interval_high
+    assert fit.interval_high / fit.interval_low < 5.0  # bounded well inside the search bounds (1e-4, 1)
 
 
 def test_unequal_draw_rates_draw_mass_in_proportion(tmp_path: Path) -> None:

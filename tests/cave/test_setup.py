@@ -72,3 +72,12 @@ def test_the_dem_keys_hold_the_rank_count_and_the_deck_text(tmp_path, monkeypatc
     edited.write_text(cave_setup.DECK_SOURCES[0].read_text() + "# an edit\n")
     monkeypatch.setattr(cave_setup, "DECK_SOURCES", (edited, *cave_setup.DECK_SOURCES[1:]))
     assert cave_setup.CaveDemKeys.from_config(cfg).settle_hash != settle
+
+
+def test_energy_frames_must_divide_the_event():
+    """The energy budget closes at every extraction event, so a frame must fall on each."""
+    cfg = load_config(REPO / "config" / "config.yaml")
+    assert CaveSetup.from_config(settle_params(cfg), draw_params(cfg)).energy_every_steps == 100
+    cfg["cave"]["draw"]["energy_every_steps"] = 300  # event_steps 800
+    with pytest.raises(ValueError, match="'cave.draw.energy_every_steps' = 300 must divide"):
+        CaveSetup.from_config(settle_params(cfg), draw_params(cfg))

@@ -31,19 +31,26 @@ def test_report_months_must_increase_from_zero(months):
         reporting_windows(months)
 
 
-def test_element_loading_uses_the_path_averaged_stress():
+def test_element_loading_takes_the_measured_slip_work_per_bulk_volume():
+    """σΓ = slip work / ((4/3)πR³(1 + e)), so ξσΓ/ρ_bulk = ξ × slip work per kg (ρ_bulk = ρ/(1 + e));
+    an element with slip but Γ = 0 keeps its work (Γ taken as 1)."""
+    radius, e, rho = np.array([1.5, 1.0, 1.2]), 0.5, 2700.0
+    mass = rho * 4.0 / 3.0 * np.pi * radius**3
     drawn = pd.DataFrame(
         {
-            "gamma": [2.0, 0.0],
-            "stress_gamma_pa": [3.0e6, 0.0],
-            "fall_height_m": [10.0, 0.0],
-            "max_mean_stress_pa": [4.0e6, 1.0e6],
+            "gamma": [2.0, 0.0, 3.0],
+            "slip_work_j": [3.0e7, 1.0e6, 0.0],
+            "stress_gamma_pa": [9.9e9, 9.9e9, 9.9e9],  # the continuum estimate is not used
+            "radius_m": radius,
+            "fall_height_m": [10.0, 0.0, 5.0],
+            "max_mean_stress_pa": [4.0e6, 1.0e6, 2.0e6],
         }
     )
-    loading = element_loading(drawn, 0.5)
-    np.testing.assert_array_equal(loading.normal_stress_pa * loading.shear_strain, drawn["stress_gamma_pa"])
-    np.testing.assert_array_equal(loading.normal_stress_pa, [1.5e6, 0.0])
-    np.testing.assert_array_equal(loading.void_ratio, [0.5, 0.5])
+    loading = element_loading(drawn, e)
+    per_kg = loading.normal_stress_pa * loading.shear_strain / (rho / (1.0 + e))
+    np.testing.assert_allclose(per_kg, drawn["slip_work_j"] / mass, rtol=1e-12)
+    np.testing.assert_array_equal(loading.shear_strain, [2.0, 1.0, 3.0])
+    np.testing.assert_array_equal(loading.void_ratio, [0.5, 0.5, 0.5])
 
 
 @pytest.fixture
@@ -60,7 +67,8 @@ def test_window_blend_equals_the_direct_mass_weighted_mean(grid, primary, materi
     drawn = pd.DataFrame(
         {
             "gamma": rng.uniform(0.0, 10.0, n),
-            "stress_gamma_pa": rng.uniform(0.0, 2e7, n),
+            "slip_work_j": rng.uniform(0.0, 2e8, n),
+            "radius_m": rng.uniform(1.2, 1.8, n),
             "fall_height_m": rng.uniform(0.0, 30.0, n),
             "max_mean_stress_pa": rng.uniform(0.0, 8e6, n),
         }

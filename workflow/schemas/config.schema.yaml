@@ -339,6 +339,7 @@ properties:
           event_steps: {type: integer, minimum: 10, maximum: 1000000, default: 800, description: "DEM steps between extraction events: sets the (accelerated) draw speed (-); 800 keeps the drawpoint P50 within 0.9 % of 1600 (400: 8 %, docs/speed_accuracy.md)"}
           extraction_height_m: {type: [number, "null"], exclusiveMinimum: 0, maximum: 30, default: null, description: "height of the extraction zone above each opening; elements whose centres are in it are drawn at an event (m); null = 1.5 element diameters"}
           sample_every_events: {type: integer, minimum: 1, maximum: 100000, default: 1, description: "element states are sampled every this many events (-); an element drawn between samples loses the strain of its last stretch, which is where it shears most"}
+          energy_every_steps: {type: integer, minimum: 1, maximum: 1000000, default: 100, description: "DEM steps between the energy frames (every contact's dissipation rates, integrated in time: cave energy budget and each element's frictional work); must divide event_steps (-); 100 holds 99 % of the budget's dissipation on the CI sector, 200 96 %"}
       dem:
         type: object
         additionalProperties: false

@@ -1,0 +1,343 @@
+"""Energy budget of the cave draw and the frictional work of every element, measured in the DEM.
+
+The draw deck dumps every ``energy_every_steps`` steps the atoms (binary: position, v, ω, f, torque)
+and every pair and mesh-wall contact (``compute pair/gran/local`` / ``wall/gran/local``, text at
+``%.17g``: the sliding test needs the digits). :class:`EnergyMeter` reads the frames once the draw
+has run (each once, in order, deleted after; ~3.4 MB a frame on the default sector), rebuilds the
+dissipation rates of every contact
+(:mod:`cavefrag.liggghts.dissipation`: Coulomb slip, viscous damping, rolling friction) and
+integrates them in time (trapezoid between frames), per element: a pair contact's work is shared
+half and half by its two elements, a wall contact's goes to its element.
+
+The budget is kept per extraction event (segment between two deletions). With
+E = kinetic (translation + rotation) + gravitational potential + elastic (½K_n δ² + ½K_t |h|² of
+every contact), a segment dissipates E(start) − E(end): gravity release − ΔKE − Δelastic. At an event
+the drawn elements leave with their energy (and that of their contacts), and a top-up layer of caved
+rock brings its potential energy (at rest, and the elastic energy of any overlap with the column).
+``closure`` = measured (slip + damping + rolling) / budget dissipation; the CI sector closes within
+1 % (:mod:`cavefrag.liggghts.dissipation`).
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from numpy.typing import NDArray
+from scipy.spatial import cKDTree
+
+from cavefrag.cave.energy_dumps import (
+    ATOM_COLUMNS,
+    ENERGY_FILES,
+    PAIR_COLUMNS,
+    WALL_COLUMNS,
+    energy_columns,
+)
+from cavefrag.cave.setup import CaveSetup
+from cavefrag.constants import STANDARD_GRAVITY_M_S2
+from cavefrag.liggghts.dissipation import LinearContact, half_step_velocities, pair_rates, wall_rates
+from cavefrag.liggghts.dump_binary import read_binary_dump
+from cavefrag.liggghts.dump_frame import DumpFrame
+from cavefrag.liggghts.dump_text import read_text_dump
+from cavefrag.progress import Progress
+
+WORK_TABLE = "energy/element_work.csv"
+WORK_COLUMNS = ("id", "slip_work_j", "damping_work_j", "rolling_work_j")
+CHANNELS = ("slip", "damping", "rolling")
+BUDGET_TERMS = (
+    "gravity_work_j", "kinetic_energy_change_j", "elastic_energy_change_j", "dissipated_j",
+    "drawn_out_kinetic_j", "drawn_out_elastic_j", "top_up_potential_j", "top_up_overlap_elastic_j",
+    *(f"{c}_j" for c in CHANNELS), "pair_j", "wall_j",
+)  # fmt: skip
+"""The terms of the draw's energy budget (J), summed over its events (module docstring)."""
+_STEP = re.compile(r"_(\d+)\.(bin|txt)$")
+
+
+def read_layers(paths: Sequence[Path]) -> pd.DataFrame:
+    """id, mass_kg, radius_m, x_m, y_m, z_m of every element in the top-up data files (``read_data``
+    lines ``ID type diameter density x y z`` after ``Atoms``)."""
+    rows = []
+    for path in paths:
+        lines = Path(path).read_text().splitlines()
+        start = next(k for k, line in enumerate(lines) if line.strip().startswith("Atoms")) + 1
+        values = np.array([line.split() for line in lines[start:] if line.strip()], dtype=float)
+        if values.size:
+            rows.append(values)
+    data = np.concatenate(rows) if rows else np.zeros((0, 7))
+    radius = data[:, 2] / 2.0
+    mass = data[:, 3] * 4.0 / 3.0 * math.pi * radius**3
+    return pd.DataFrame({"id": data[:, 0].astype(np.int64), "mass_kg": mass, "radius_m": radius,
+                         "x_m": data[:, 4], "y_m": data[:, 5], "z_m": data[:, 6]})  # fmt: skip
+
+
+@dataclass
+class _Frame:
+    step: int
+    ids: NDArray[np.int64]
+    energy: dict[str, float]
+    power: dict[str, NDArray[np.float64]]  # per channel, per atom row
+    contact_power: dict[str, float]  # pair / wall totals
+    positions: NDArray[np.float64]
+    radius: NDArray[np.float64]
+
+
+@dataclass
+class EnergyMeter:
+    """Streams the energy frames of one draw (module docstring)."""
+
+    workdir: Path
+    law: LinearContact
+    periodic_lengths_m: tuple[float | None, float | None, float | None]
+    event_steps: int
+    every_steps: int
+    layer_files: Sequence[Path]
+    start_step: int | None = None
+    frames: int = 0
+    _work: dict[str, NDArray[np.float64]] = field(default_factory=dict)
+    _prev: _Frame | None = None
+    _segment_start: dict[str, float] | None = None
+    _pending_insert: _Frame | None = None
+    _totals: dict[str, float] = field(default_factory=dict)
+    _layers: pd.DataFrame | None = None
+
+    def __post_init__(self) -> None:
+        if self.every_steps < 1 or self.event_steps % self.every_steps:
+            raise ValueError(
+                f"energy_every_steps = {self.every_steps} must be ≥ 1 and divide "
+                f"event_steps = {self.event_steps}"
+            )
+        self._work = {c: np.zeros(0) for c in CHANNELS}
+        self._totals = dict.fromkeys(BUDGET_TERMS, 0.0)
+        self._layers = read_layers(self.layer_files)
+
+    # -- reading ---------------------------------------------------------------------------------
+    def _path(self, kind: str, step: int) -> Path:
+        return self.workdir / ENERGY_FILES[f"energy_{kind}_dump"].replace("*", str(step))
+
+    def pending_steps(self) -> list[int]:
+        """Steps of the atom frames on disk, in order."""
+        steps = []
+        for path in (self.workdir / "energy").glob("atoms_*.bin"):
+            match = _STEP.search(path.name)
+            if match:
+                steps.append(int(match.group(1)))
+        return sorted(steps)
+
+    def _read(self, step: int, drop: NDArray[np.int64] | None = None) -> _Frame:
+        (atoms,) = read_binary_dump(self._path("atoms", step), ATOM_COLUMNS)
+        (pairs,) = read_text_dump(self._path("pairs", step))
+        (walls,) = read_text_dump(self._path("walls", step))
+        return self._frame(step, atoms, pairs.columns_of(*energy_columns("pgl", PAIR_COLUMNS)),
+                           walls.columns_of(*energy_columns("wgl", WALL_COLUMNS)), drop)  # fmt: skip
+
+    def _frame(
+        self, step: int, atoms: DumpFrame, pairs: NDArray, walls: NDArray, drop: NDArray | None
+    ) -> _Frame:
+        ids = atoms.column("id").astype(np.int64)
+        radius, mass = atoms.column("radius"), atoms.column("mass")
+        x = atoms.columns_of("x", "y", "z")
+        v, w = atoms.columns_of("vx", "vy", "vz"), atoms.columns_of("omegax", "omegay", "omegaz")
+        f, t = atoms.columns_of("fx", "fy", "fz"), atoms.columns_of("tqx", "tqy", "tqz")
+        lookup = np.full(
+            int(max(ids.max(initial=0), pairs[:, :2].max(initial=0), walls[:, 8].max(initial=0))) + 1, -1
+        )
+        lookup[ids] = np.arange(ids.size)
+        i, j = lookup[pairs[:, 0].astype(np.int64)], lookup[pairs[:, 1].astype(np.int64)]
+        k = lookup[walls[:, 8].astype(np.int64)]
+        if np.any(i < 0) or np.any(j < 0) or np.any(k < 0):
+            raise ValueError(
+                f"energy frame at step {step}: a contact names an element missing from the atoms"
+            )
+        keep = np.ones(ids.size, dtype=bool) if drop is None else ~np.isin(ids, drop)
+        pair_keep, wall_keep = keep[i] & keep[j], keep[k]
+        i, j, pairs, k, walls = i[pair_keep], j[pair_keep], pairs[pair_keep], k[wall_keep], walls[wall_keep]
+        vh, wh = half_step_velocities(v, w, f, t, mass, radius, self.law.timestep_s)
+        pr = pair_rates(self.law, i, j, pairs[:, 3:6], pairs[:, 6], x, v, vh, w, wh, radius, mass,
+                        self.periodic_lengths_m)  # fmt: skip
+        wr = wall_rates(
+            self.law, k, walls[:, 0:3], walls[:, 9:12], walls[:, 12], x, v, vh, w, wh, radius, mass
+        )
+        power = {}
+        for channel in CHANNELS:
+            pair_w, wall_w = getattr(pr, f"{channel}_w"), getattr(wr, f"{channel}_w")
+            power[channel] = (
+                np.bincount(i, 0.5 * pair_w, ids.size)
+                + np.bincount(j, 0.5 * pair_w, ids.size)
+                + np.bincount(k, wall_w, ids.size)
+            )
+        inertia = 0.4 * mass * radius**2
+        energy = {
+            "kinetic": float(0.5 * np.sum(mass[keep] * np.sum(v[keep] ** 2, axis=1))
+                             + 0.5 * np.sum(inertia[keep] * np.sum(w[keep] ** 2, axis=1))),
+            "potential": float(np.sum(mass[keep] * STANDARD_GRAVITY_M_S2 * x[keep, 2])),
+            "elastic": float(pr.elastic_j.sum() + wr.elastic_j.sum()),
+        }  # fmt: skip
+        contact = {"pair": float(pr.total_w.sum()), "wall": float(wr.total_w.sum())}
+        return _Frame(
+            step, ids[keep], energy, {c: p[keep] for c, p in power.items()}, contact, x[keep], radius[keep]
+        )
+
+    # -- accumulation ----------------------------------------------------------------------------
+    def _add_work(self, frame: _Frame, weight_s: float) -> None:
+        top = int(frame.ids.max(initial=0)) + 1
+        for channel in CHANNELS:
+            work = self._work[channel]
+            if work.size < top:
+                self._work[channel] = work = np.concatenate([work, np.zeros(top - work.size)])
+            work[frame.ids] += weight_s * frame.power[channel]  # ids are unique within a frame
+            self._totals[f"{channel}_j"] += weight_s * float(frame.power[channel].sum())
+        self._totals["pair_j"] += weight_s * frame.contact_power["pair"]
+        self._totals["wall_j"] += weight_s * frame.contact_power["wall"]
+
+    def _inserted(self, before: _Frame, now_ids: NDArray[np.int64]) -> tuple[float, float]:
+        """Potential energy of the top-up elements new in ``now_ids`` (at their data-file positions) and
+        the elastic energy of their overlaps with the column of ``before``."""
+        layers = self._layers
+        assert layers is not None
+        new = layers[layers["id"].isin(np.setdiff1d(now_ids, before.ids))]
+        if new.empty:
+            return 0.0, 0.0
+        potential = float(np.sum(new["mass_kg"] * STANDARD_GRAVITY_M_S2 * new["z_m"]))
+        lengths = [length if length else 0.0 for length in self.periodic_lengths_m]
+        pos = np.vstack([before.positions, new[["x_m", "y_m", "z_m"]].to_numpy()])
+        rad = np.concatenate([before.radius, new["radius_m"].to_numpy()])
+        shift = pos.min(axis=0)
+        box = [lengths[a] if lengths[a] else 1e12 for a in range(3)]
+        wrapped = pos - shift
+        for axis in range(3):
+            if lengths[axis]:
+                wrapped[:, axis] = np.mod(wrapped[:, axis], lengths[axis])
+        tree = cKDTree(wrapped, boxsize=box)
+        pairs = tree.query_pairs(2.0 * float(rad.max()), output_type="ndarray")
+        n_old = before.ids.size
+        pairs = pairs[(pairs[:, 0] >= n_old) | (pairs[:, 1] >= n_old)]
+        if pairs.size == 0:
+            return potential, 0.0
+        d = wrapped[pairs[:, 0]] - wrapped[pairs[:, 1]]
+        for axis in range(3):
+            if lengths[axis]:
+                d[:, axis] -= lengths[axis] * np.round(d[:, axis] / lengths[axis])
+        overlap = np.maximum(rad[pairs[:, 0]] + rad[pairs[:, 1]] - np.linalg.norm(d, axis=1), 0.0)
+        return potential, float(0.5 * self.law.kn_n_per_m * np.sum(overlap**2))
+
+    def _drawn_at(self, step: int) -> NDArray[np.int64]:
+        files = list((self.workdir / "drawn").glob(f"dp*_{step}.txt"))
+        if not files:
+            return np.zeros(0, dtype=np.int64)
+        ids = [pd.read_csv(p, sep=r"\s+", skiprows=9, header=None, usecols=[0]).iloc[:, 0] for p in files]
+        return np.concatenate([np.asarray(x, dtype=np.int64) for x in ids])
+
+    def consume(self, step: int) -> None:
+        """Read the frame of ``step`` (frames must come in order), add its interval, delete its files."""
+        if self.start_step is None:
+            self.start_step = step
+        frame = self._read(step)
+        if self._pending_insert is not None:  # the previous frame ended an event: what came in since
+            potential, overlap = self._inserted(self._pending_insert, frame.ids)
+            assert self._segment_start is not None
+            self._segment_start["potential"] += potential
+            self._segment_start["elastic"] += overlap
+            self._totals["top_up_potential_j"] += potential
+            self._totals["top_up_overlap_elastic_j"] += overlap
+            self._pending_insert = None
+        if self._prev is not None:
+            half = 0.5 * (step - self._prev.step) * self.law.timestep_s
+            self._add_work(self._prev, half)
+            self._add_work(frame, half)
+        else:
+            self._segment_start = dict(frame.energy)
+        self.frames += 1
+        self._prev = frame
+        if step > self.start_step and (step - self.start_step) % self.event_steps == 0:
+            self._end_segment(frame)
+        for kind in ("atoms", "pairs", "walls"):
+            self._path(kind, step).unlink()
+
+    def _end_segment(self, frame: _Frame) -> None:
+        start = self._segment_start
+        assert start is not None
+        t = self._totals
+        t["gravity_work_j"] += start["potential"] - frame.energy["potential"]
+        t["kinetic_energy_change_j"] += frame.energy["kinetic"] - start["kinetic"]
+        t["elastic_energy_change_j"] += frame.energy["elastic"] - start["elastic"]
+        t["dissipated_j"] += sum(start.values()) - sum(frame.energy.values())
+        drawn = self._drawn_at(frame.step)
+        after = self._read_same(frame, drawn) if drawn.size else frame
+        t["drawn_out_kinetic_j"] += frame.energy["kinetic"] - after.energy["kinetic"]
+        t["drawn_out_elastic_j"] += frame.energy["elastic"] - after.energy["elastic"]
+        self._segment_start = dict(after.energy)
+        self._prev = after
+        self._pending_insert = after
+
+    def _read_same(self, frame: _Frame, drawn: NDArray[np.int64]) -> _Frame:
+        return self._read(frame.step, drop=drawn)
+
+    def finish(self) -> dict[str, float | int]:
+        """Read every frame on disk in order (after the draw: reading them while LIGGGHTS runs takes
+        CPU from its MPI ranks, which then wait for each other); the budget (J) and its closure."""
+        steps = self.pending_steps()
+        started = time.perf_counter()
+        progress = Progress("cave energy frames", max(len(steps), 1), "frames", max(len(steps), 1) / 10.0)
+        for done, step in enumerate(steps, start=1):
+            self.consume(step)
+            progress.update(done)
+        t = dict(self._totals)
+        measured = sum(t[f"{c}_j"] for c in CHANNELS)
+        t["measured_dissipation_j"] = measured
+        t["closure"] = measured / t["dissipated_j"] if t["dissipated_j"] > 0 else math.nan
+        t["frames"] = self.frames
+        t["energy_every_steps"] = self.every_steps
+        t["processing_s"] = time.perf_counter() - started
+        return t
+
+    def work_table(self) -> pd.DataFrame:
+        """Frictional work of every element that was in a frame (J), by id."""
+        ids = np.flatnonzero(np.any([self._work[c] != 0.0 for c in CHANNELS], axis=0))
+        return pd.DataFrame({"id": ids.astype(np.int64),
+                             **{f"{c}_work_j": self._work[c][ids] for c in CHANNELS}})  # fmt: skip
+
+
+def meter_for(setup: CaveSetup, workdir: Path) -> EnergyMeter:
+    """The meter of ``setup``'s draw in ``workdir`` (its top-up layer files already written)."""
+    g = setup.geometry
+    periodic = setup.boundary == "periodic"
+    law = LinearContact(
+        kn_n_per_m=setup.kn_n_per_m,
+        kt_n_per_m=setup.kt_n_per_m,
+        gamman_per_s=setup.gamman_per_s,
+        gammat_per_s=setup.gamman_per_s,
+        friction=setup.friction,
+        rolling_friction=setup.rolling_friction,
+        timestep_s=setup.timestep_s,
+    )
+    return EnergyMeter(
+        workdir=workdir,
+        law=law,
+        periodic_lengths_m=(g.length_x_m if periodic else None, g.length_y_m if periodic else None, None),
+        event_steps=setup.event_steps,
+        every_steps=setup.energy_every_steps,
+        layer_files=sorted((workdir / "top_up").glob("draw_*.data")),
+    )
+
+
+def write_work_table(path: Path, table: pd.DataFrame) -> None:
+    """The per-element work (J) as CSV, units in the column names."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    table.to_csv(path, index=False, float_format="%.17g")
+
+
+def read_work_table(path: Path) -> pd.DataFrame:
+    """The table of :func:`write_work_table`; ValueError naming missing columns."""
+    if not Path(path).exists():
+        raise ValueError(f"{path} is missing: the draw writes it (re-run the draw)")
+    table = pd.read_csv(path)
+    missing = [c for c in WORK_COLUMNS if c not in table.columns]
+    if missing:
+        raise ValueError(f"{path}: missing columns {missing}")
+    return table.astype({"id": np.int64})
