@@ -145,6 +145,7 @@ def drawn_loading(
     for name in WORK_FIELDS:
         out[name] = np.asarray(table[name])[rows]
     out["max_mean_stress_pa"] = np.maximum(np.asarray(table["max_mean_stress_pa"])[rows], 0.0)
+    out["max_interval_mean_stress_pa"] = np.asarray(table["max_interval_mean_stress_pa"])[rows]
     for name in ("months_plug", "months_shearing", "months_stagnant"):
         out[name] = np.asarray(table[name])[rows]
     return out

@@ -21,6 +21,11 @@ its last sample. Over each strain interval, for every element in the anchor and 
   no time (zone −1). A sample's ``shear_strain_increment``, ``valid`` and ``zone`` are those of the
   interval that closes at it (``interval_start`` = the anchor's sample index, −1 where none closes).
 
+* max_interval_mean_stress_pa: the largest time-mean of the (compressive) mean stress over one strain
+  interval (trapezoid over its samples, tension as 0; a drawn element's partial last interval
+  included; an element in one sample only: that sample's stress). Hardin's compression takes it: a
+  mean over a month of draw converges as sampling gets denser, a maximum over samples does not.
+
 Displacement and path length are summed over consecutive samples.
 
 A new element gets entry_month = the month of the first sample it is in (it entered between samples); an
@@ -69,6 +74,7 @@ ELEMENT_FIELDS: dict[str, tuple[str, type, tuple[int, ...], float]] = {
     "mass_kg": ("kg", _F, (), _NAN), "radius_m": ("m", _F, (), _NAN),
     "gamma": ("1", _F, (), 0.0), "stress_gamma_pa": ("Pa", _F, (), 0.0),
     "max_mean_stress_pa": ("Pa", _F, (), -np.inf), "max_octahedral_shear_stress_pa": ("Pa", _F, (), -np.inf),
+    "max_interval_mean_stress_pa": ("Pa", _F, (), _NAN),
     **{name: ("J", _F, (), 0.0) for name in WORK_FIELDS},
     **{f"months_{zone}": ("month", _F, (), 0.0) for zone in ZONES},
 }  # fmt: skip
@@ -140,6 +146,8 @@ class HistoryAccumulator:
         self._phi, self._k, self._thresholds = float(solid_fraction), int(n_neighbours), thresholds
         self._table = {k: np.zeros((0, *t), dtype=d) for k, (_, d, t, _) in ELEMENT_FIELDS.items()}
         self._row: dict[int, int] = {}  # element id → table row
+        # since each element's last interval close: Σ p̄ Δmonth (Pa·month) and Σ Δmonth
+        self._stress_months, self._months = np.zeros(0), np.zeros(0)
         self._n_samples = 0
         self._prev: dict[str, Any] | None = None
         self._anchor: dict[str, Any] | None = None
@@ -201,6 +209,8 @@ class HistoryAccumulator:
                 grown = np.full((new.size, *trail), init, dtype=dtype)
                 self._table[key] = np.concatenate([self._table[key], grown])
             self._table["id"][rows[new]] = ids[new]
+            self._stress_months = np.concatenate([self._stress_months, np.zeros(new.size)])
+            self._months = np.concatenate([self._months, np.zeros(new.size)])
             self._table["entry_month"][rows[new]] = month
             self._table["first_position_m"][rows[new]] = positions[new]
         return rows
@@ -246,6 +256,10 @@ class HistoryAccumulator:
         _, ip, ic = np.intersect1d(prev["ids"], ids, assume_unique=True, return_indices=True)
         u = kinematics.minimum_image(x[ic] - prev["x"][ip], self._hi - self._lo, self._periodic)
         out["matched"][ic] = True
+        step_months = month - prev["month"]
+        compression = np.maximum(0.5 * (prev["p"][ip] + p[ic]), 0.0)  # no tension in rock fill
+        self._stress_months[rows[ic]] += compression * step_months
+        self._months[rows[ic]] += step_months
         t["displacement_m"][rows[ic]] += u
         t["path_length_m"][rows[ic]] += np.linalg.norm(u, axis=1)
         assert anchor is not None
@@ -253,13 +267,26 @@ class HistoryAccumulator:
             left = np.setdiff1d(prev["ids"], ids, assume_unique=True)
             if left.size:
                 self._strain(anchor, prev, left)
+                self._close_stress(prev["rows"][np.isin(prev["ids"], left)])
         if month - anchor["month"] >= self._interval_months:
             current = {"month": month, "ids": ids, "x": x, "p": p, "rows": rows}
             _, ic2, dg, vol, ok, codes = self._strain(anchor, current, None)
             out["shear_strain_increment"][ic2], out["volumetric_strain_increment"][ic2] = dg, vol
             out["valid"][ic2], out["zone"][ic2] = ok, codes
             out["interval_start"][0] = anchor["index"]
+            self._close_stress(rows)
         return out
+
+    def _close_stress(self, rows: NDArray[np.intp]) -> None:
+        """End the stress interval of ``rows``: their time-mean stress since the last close (if any
+        time passed) updates their maximum, and the sums restart."""
+        timed = rows[self._months[rows] > 0.0]
+        mean = self._stress_months[timed] / self._months[timed]
+        held = self._table["max_interval_mean_stress_pa"][timed]
+        self._table["max_interval_mean_stress_pa"][timed] = np.where(
+            np.isnan(held), mean, np.maximum(held, mean)
+        )
+        self._stress_months[rows], self._months[rows] = 0.0, 0.0
 
     def _strain(self, start: dict, end: dict, only: NDArray | None) -> tuple:
         """Accumulate the strain interval ``start`` → ``end`` for the elements in both (or in ``only``)."""
@@ -299,6 +326,11 @@ class HistoryAccumulator:
         with self._aborting() as h5:
             if self._n_samples == 0:
                 raise ValueError(f"history {self.path}: no samples were added")
+            self._close_stress(np.arange(self._months.size))  # the open intervals at the end
+            untimed = np.isnan(self._table["max_interval_mean_stress_pa"])  # one sample: its own stress
+            self._table["max_interval_mean_stress_pa"][untimed] = np.maximum(
+                self._table["max_mean_stress_pa"][untimed], 0.0
+            )
             order = np.argsort(self._table["id"])
             table = {key: values[order] for key, values in self._table.items()}
             if work is not None:

@@ -74,6 +74,10 @@ def element_loading(drawn: pd.DataFrame, void_ratio: float) -> ElementLoading:
     the element's bulk volume (4/3)πR³(1 + e), so that ξσΓ/ρ_bulk = ξ × slip work per kg: the shear
     energy can never exceed what the draw dissipated by friction. The products take σ·Γ; Γ is the
     accumulated strain (1 where it is 0) and σ = slip work per bulk volume / Γ.
+
+    Compression: Hardin's σ_oct is the largest time-mean of the mean stress over one strain interval
+    (``max_interval_mean_stress_pa``), not the largest sampled value, which grows as sampling gets
+    denser.
     """
     gamma = drawn["gamma"].to_numpy(float)
     volume = 4.0 / 3.0 * np.pi * drawn["radius_m"].to_numpy(float) ** 3 * (1.0 + float(void_ratio))
@@ -83,7 +87,7 @@ def element_loading(drawn: pd.DataFrame, void_ratio: float) -> ElementLoading:
         fall_height_m=drawn["fall_height_m"].to_numpy(float),
         normal_stress_pa=work_density / strain,
         shear_strain=strain,
-        octahedral_stress_pa=drawn["max_mean_stress_pa"].to_numpy(float),
+        octahedral_stress_pa=drawn["max_interval_mean_stress_pa"].to_numpy(float),
         void_ratio=np.full(len(drawn), float(void_ratio)),
     )
 

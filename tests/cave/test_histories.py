@@ -73,6 +73,8 @@ def test_affine_shear_closed_forms(tmp_path):
     np.testing.assert_allclose(table["months_shearing"], MONTHS[-1], rtol=1e-15)
     assert np.all(table["months_plug"] == 0.0) and np.all(table["months_stagnant"] == 0.0)
     np.testing.assert_allclose(table["max_mean_stress_pa"], max(PRESSURES), rtol=1e-12)
+    # every sample closes an interval: the means (1 + 2)/2 and (2 + 4)/2 MPa, the larger one kept
+    np.testing.assert_allclose(table["max_interval_mean_stress_pa"], 3.0e6, rtol=1e-12)
     np.testing.assert_allclose(table["max_octahedral_shear_stress_pa"], math.sqrt(2.0 / 3.0) * TAU, rtol=1e-9)
     assert np.all(table["entry_month"] == 0.0) and np.all(table["last_month"] == 3.0)
     assert np.all(table["n_samples"] == 3) and np.all(table["n_intervals"] == 2)
@@ -277,6 +279,8 @@ def test_strain_interval_measures_the_whole_interval_and_the_partial_one_of_a_dr
     np.testing.assert_allclose(table["gamma"][drawn], D_GAMMA, rtol=1e-9)
     np.testing.assert_allclose(table["stress_gamma_pa"][~drawn], 1e6 * whole, rtol=1e-9)
     np.testing.assert_allclose(table["months_shearing"][~drawn], 3.0)
+    # one 3-month interval of constant 1 MPa, and the drawn element's partial one
+    np.testing.assert_allclose(table["max_interval_mean_stress_pa"], 1.0e6, rtol=1e-12)
     np.testing.assert_allclose(table["months_shearing"][drawn], 1.5)
     starts = [int(data["interval_start"][0]) for _, data in iter_samples(tmp_path / "h.h5")]
     assert starts == [-1, -1, 0]
@@ -297,6 +301,30 @@ def test_simple_shear_of_two_over_one_interval_is_recovered(tmp_path):
     np.testing.assert_allclose(table["gamma"], 2.0, rtol=0.05)
     np.testing.assert_allclose(table["gamma"], 2.0, rtol=1e-9)  # exact for an affine motion
     np.testing.assert_allclose(table["stress_gamma_pa"], 2.0e6, rtol=1e-9)
+
+
+def test_compression_stress_is_an_interval_time_mean_that_converges_with_sampling(tmp_path):
+    """p(t) = p0 (1 + a sin(2π 7t)) over one 1-month interval: the maximum over samples climbs to
+    p0 (1 + a) as sampling gets denser, the interval's time-mean stays near p0."""
+    ids, radius, positions, lo, hi = scene()
+    p0, a = 2.0e6, 0.5
+    results = {}
+    for n in (9, 33, 129):
+        months = np.linspace(0.0, 1.0, n)
+        pressure = p0 * (1 + a * np.sin(2 * np.pi * 7.3 * months))
+        path = tmp_path / f"s{n}.h5"
+        acc = HistoryAccumulator(
+            path, lo, hi, CAVE, PHI, SHEARING, strain_interval_months=1.0, config_hash="x"
+        )
+        for m, p in zip(months, pressure, strict=True):
+            acc.add(make_sample(m, ids, positions[0], radius, p))
+        table = acc.close()
+        results[n] = (table["max_interval_mean_stress_pa"][0], table["max_mean_stress_pa"][0])
+    exact = p0 * (1 + a * (1 - np.cos(2 * np.pi * 7.3)) / (2 * np.pi * 7.3))  # the time-mean over [0, 1]
+    for n in (33, 129):
+        assert results[n][0] == pytest.approx(exact, rel=0.02)
+    assert abs(results[129][0] - results[33][0]) < 0.02 * exact
+    assert results[129][1] > 1.4 * p0 > results[129][0]  # the sampled maximum is ~p0 (1 + a)
 
 
 def test_tension_adds_no_shear_work(tmp_path):

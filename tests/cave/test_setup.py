@@ -79,5 +79,5 @@ def test_energy_frames_must_divide_the_event():
     cfg = load_config(REPO / "config" / "config.yaml")
     assert CaveSetup.from_config(settle_params(cfg), draw_params(cfg)).energy_every_steps == 100
     cfg["cave"]["draw"]["energy_every_steps"] = 300  # event_steps 800
-    with pytest.raises(ValueError, match="'cave.draw.energy_every_steps' = 300 must divide"):
+    with pytest.raises(ValueError, match=r"'cave\.draw\.energy_every_steps' = 300 must divide"):
         CaveSetup.from_config(settle_params(cfg), draw_params(cfg))

@@ -20,7 +20,7 @@ from cavefrag.liggghts.runner import LiggghtsError
 from tests.cave.test_cave_liggghts import setup_of, tiny_config
 
 pytestmark = pytest.mark.liggghts
-SHORT_DRAW = {"draw_months": 0.01, "event_steps": 50}
+SHORT_DRAW = {"draw_months": 0.01, "event_steps": 50, "energy_every_steps": 50}
 """A hundredth of a month in events of 50 steps: a few elements, at most 138 events (< 1 s)."""
 
 

@@ -43,7 +43,7 @@ def test_element_loading_takes_the_measured_slip_work_per_bulk_volume():
             "stress_gamma_pa": [9.9e9, 9.9e9, 9.9e9],  # the continuum estimate is not used
             "radius_m": radius,
             "fall_height_m": [10.0, 0.0, 5.0],
-            "max_mean_stress_pa": [4.0e6, 1.0e6, 2.0e6],
+            "max_interval_mean_stress_pa": [4.0e6, 1.0e6, 2.0e6],
         }
     )
     loading = element_loading(drawn, e)
@@ -51,6 +51,7 @@ def test_element_loading_takes_the_measured_slip_work_per_bulk_volume():
     np.testing.assert_allclose(per_kg, drawn["slip_work_j"] / mass, rtol=1e-12)
     np.testing.assert_array_equal(loading.shear_strain, [2.0, 1.0, 3.0])
     np.testing.assert_array_equal(loading.void_ratio, [0.5, 0.5, 0.5])
+    np.testing.assert_array_equal(loading.octahedral_stress_pa, [4.0e6, 1.0e6, 2.0e6])
 
 
 @pytest.fixture
@@ -70,7 +71,7 @@ def test_window_blend_equals_the_direct_mass_weighted_mean(grid, primary, materi
             "slip_work_j": rng.uniform(0.0, 2e8, n),
             "radius_m": rng.uniform(1.2, 1.8, n),
             "fall_height_m": rng.uniform(0.0, 30.0, n),
-            "max_mean_stress_pa": rng.uniform(0.0, 8e6, n),
+            "max_interval_mean_stress_pa": rng.uniform(0.0, 8e6, n),
         }
     )
     masses = rng.uniform(2e4, 6e4, n)

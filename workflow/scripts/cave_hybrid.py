@@ -67,6 +67,9 @@ summary = {
             "mean_max_octahedral_stress_pa": float(
                 drawn.loc[drawn["window"] == k, "max_mean_stress_pa"].mean()
             ),
+            "mean_hardin_stress_pa": float(
+                drawn.loc[drawn["window"] == k, "max_interval_mean_stress_pa"].mean()
+            ),
             "mean_fall_height_m": float(drawn.loc[drawn["window"] == k, "fall_height_m"].mean()),
         }
         for k, label in enumerate(labels)
