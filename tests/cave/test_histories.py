@@ -334,3 +334,10 @@ def test_tension_adds_no_shear_work(tmp_path):
     table = accumulate(tmp_path / "t.h5", samples)
     assert np.all(table["gamma"] > 0.0)
     np.testing.assert_array_equal(table["stress_gamma_pa"], 0.0)
+
+
+def test_the_histories_key_names_every_element_field():
+    """A new or renamed field must change the histories key (cached files lacking it are not reused)."""
+    from cavefrag.cave.setup import HISTORY_FIELDS
+
+    assert " ".join(histories.ELEMENT_FIELDS) == HISTORY_FIELDS
