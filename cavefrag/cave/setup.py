@@ -23,15 +23,6 @@ import numpy as np
 
 from cavefrag.cave.geometry import SectorGeometry
 from cavefrag.cave.kinematics import SHEAR_STRAIN_MEASURE
-
-HISTORY_FIELDS = (
-    "id entry_month last_month n_samples n_intervals n_invalid_intervals first_position_m last_position_m "
-    "displacement_m path_length_m mass_kg radius_m gamma stress_gamma_pa max_mean_stress_pa "
-    "max_octahedral_shear_stress_pa max_interval_mean_stress_pa slip_work_j damping_work_j rolling_work_j "
-    "months_plug months_shearing months_stagnant"
-)
-"""The per-element fields of ``histories.h5`` (:data:`cavefrag.cave.histories.ELEMENT_FIELDS`, checked
-by a test): part of the histories key, so a file without a field the hybrid reads is never reused."""
 from cavefrag.cave.packing import mean_element_volume_m3
 from cavefrag.comminution.energy import bulk_density
 from cavefrag.config import config_hash
@@ -42,6 +33,15 @@ from cavefrag.liggghts.timestep import (
     rayleigh_time_s,
 )
 from cavefrag.resources import TEMPLATE_DIR, repository_file
+
+HISTORY_FIELDS = (
+    "id entry_month last_month n_samples n_intervals n_invalid_intervals first_position_m last_position_m "
+    "displacement_m path_length_m mass_kg radius_m gamma stress_gamma_pa max_mean_stress_pa "
+    "max_octahedral_shear_stress_pa max_interval_mean_stress_pa slip_work_j damping_work_j rolling_work_j "
+    "months_plug months_shearing months_stagnant"
+)
+"""The per-element fields of ``histories.h5`` (:data:`cavefrag.cave.histories.ELEMENT_FIELDS`, checked
+by a test): part of the histories key, so a file without a field the hybrid reads is never reused."""
 
 BOUNDARIES = ("periodic", "walls")
 HANG_UP_IDLE_S = 600.0
