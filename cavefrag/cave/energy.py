@@ -129,12 +129,13 @@ class EnergyMeter:
                 steps.append(int(match.group(1)))
         return sorted(steps)
 
-    def _read(self, step: int, drop: NDArray[np.int64] | None = None) -> _Frame:
+    def _load(self, step: int) -> tuple[DumpFrame, NDArray, NDArray]:
+        """The atom frame and the pair and wall contact arrays dumped at ``step``."""
         (atoms,) = read_binary_dump(self._path("atoms", step), ATOM_COLUMNS)
         (pairs,) = read_text_dump(self._path("pairs", step))
         (walls,) = read_text_dump(self._path("walls", step))
-        return self._frame(step, atoms, pairs.columns_of(*energy_columns("pgl", PAIR_COLUMNS)),
-                           walls.columns_of(*energy_columns("wgl", WALL_COLUMNS)), drop)  # fmt: skip
+        return (atoms, pairs.columns_of(*energy_columns("pgl", PAIR_COLUMNS)),
+                walls.columns_of(*energy_columns("wgl", WALL_COLUMNS)))  # fmt: skip
 
     def _frame(
         self, step: int, atoms: DumpFrame, pairs: NDArray, walls: NDArray, drop: NDArray | None
@@ -237,7 +238,8 @@ class EnergyMeter:
         """Read the frame of ``step`` (frames must come in order), add its interval, delete its files."""
         if self.start_step is None:
             self.start_step = step
-        frame = self._read(step)
+        dumped = self._load(step)
+        frame = self._frame(step, *dumped, None)
         if self._pending_insert is not None:  # the previous frame ended an event: what came in since
             potential, overlap = self._inserted(self._pending_insert, frame.ids)
             assert self._segment_start is not None
@@ -255,11 +257,11 @@ class EnergyMeter:
         self.frames += 1
         self._prev = frame
         if step > self.start_step and (step - self.start_step) % self.event_steps == 0:
-            self._end_segment(frame)
+            self._end_segment(frame, dumped)
         for kind in ("atoms", "pairs", "walls"):
             self._path(kind, step).unlink()
 
-    def _end_segment(self, frame: _Frame) -> None:
+    def _end_segment(self, frame: _Frame, dumped: tuple[DumpFrame, NDArray, NDArray]) -> None:
         start = self._segment_start
         assert start is not None
         t = self._totals
@@ -268,15 +270,12 @@ class EnergyMeter:
         t["elastic_energy_change_j"] += frame.energy["elastic"] - start["elastic"]
         t["dissipated_j"] += sum(start.values()) - sum(frame.energy.values())
         drawn = self._drawn_at(frame.step)
-        after = self._read_same(frame, drawn) if drawn.size else frame
+        after = self._frame(frame.step, *dumped, drawn) if drawn.size else frame
         t["drawn_out_kinetic_j"] += frame.energy["kinetic"] - after.energy["kinetic"]
         t["drawn_out_elastic_j"] += frame.energy["elastic"] - after.energy["elastic"]
         self._segment_start = dict(after.energy)
         self._prev = after
         self._pending_insert = after
-
-    def _read_same(self, frame: _Frame, drawn: NDArray[np.int64]) -> _Frame:
-        return self._read(frame.step, drop=drawn)
 
     def finish(self) -> dict[str, float | int]:
         """Read every frame on disk in order (after the draw: reading them while LIGGGHTS runs takes
