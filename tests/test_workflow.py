@@ -457,11 +457,9 @@ def test_xi_from_the_shear_cell_reaches_the_cave(ci_root):
     ]
     energies = json.loads((ci_root / target).read_text())
     xi_b = json.loads((ci_root / "results" / "ci_xi_b" / "shear_cell" / "xi_b.json").read_text())
-    assert energies["xi"]["source"] == "shear cell study_xi xi_b"
-    assert (
-        energies["xi"]["xi"] == xi_b["study_xi"]["xi_b"]
-        and energies["xi"]["normalisation"] == xi_b["normalisation"]
-    )
+    assert energies["xi"]["source"] == "shear cell breakage_calibration xi_b"
+    assert energies["xi"]["xi"] == xi_b["breakage_calibration"]["xi_b"] != xi_b["study_xi"]["xi_b"]
+    assert energies["xi"]["lab_material"] == xi_b["breakage_calibration"]["lab_material"]
 
 
 def test_xi_from_the_shear_cell_feeds_the_uncertainty_study(ci_root):

@@ -99,6 +99,7 @@ def build_histories(
                     "element_radius_m": setup.element_radius_m,
                     "configured_solid_fraction": setup.solid_fraction,
                     "solid_fraction_source": "measured in the settled column (cave.elements)",
+                    "warm_up_months": setup.warm_up_months,
                 }
                 accumulator = HistoryAccumulator(
                     histories_path,
@@ -125,9 +126,18 @@ def build_histories(
 
 
 def drawn_loading(
-    log: DrawLog, table: Mapping[str, NDArray], air_gap_m: float, air_gap_table: Mapping[str, Any] | None
+    log: DrawLog,
+    table: Mapping[str, NDArray],
+    air_gap_m: float,
+    air_gap_table: Mapping[str, Any] | None,
+    warm_up_months: float = 0.0,
 ) -> pd.DataFrame:
     """One row per drawn element: draw log + its path (entry month, fall height, Γ, ∫σdΓ, max σ_oct).
+
+    ``month`` and ``entry_month`` are the mine's months: DEM months − ``warm_up_months`` (negative
+    for what was drawn or entered during the warm-up). ``complete_history`` is True for elements that
+    entered at the top of the column after the draw began (DEM entry month > 0), so that the DEM saw
+    their whole way down; the settled fill's elements start part-way with no history.
 
     Raises ValueError when a drawn element was never sampled (its path is unknown).
     """
@@ -138,7 +148,10 @@ def drawn_loading(
         missing = log.table["id"].to_numpy()[rows < 0][:10].tolist()
         raise ValueError(f"drawn elements never sampled (sample more often): {missing}")
     out = log.table.copy()
-    out["entry_month"] = np.asarray(table["entry_month"])[rows]
+    out["month"] = out["month"].to_numpy(float) - warm_up_months
+    entry = np.asarray(table["entry_month"], dtype=float)[rows]
+    out["complete_history"] = entry > 0.0
+    out["entry_month"] = entry - warm_up_months
     out["fall_height_m"] = air_gap_at(out["entry_month"].to_numpy(), air_gap_m, air_gap_table)
     out["gamma"] = np.asarray(table["gamma"])[rows]
     out["stress_gamma_pa"] = np.asarray(table["stress_gamma_pa"])[rows]

@@ -370,6 +370,12 @@ def read_element_table(path: str | Path, expected_hash: str | None = None) -> di
         return {name: dset[()] for name, dset in h5["elements"].items()}
 
 
+def read_warm_up_months(path: str | Path) -> float:
+    """DEM months the draw ran before the mine's month 0 (``cave.draw.warm_up_columns``; 0 if none)."""
+    with h5py.File(path, "r") as h5:
+        return float(h5.attrs.get("warm_up_months", 0.0))
+
+
 def iter_samples(path: str | Path, expected_hash: str | None = None) -> Iterator[tuple[float, dict]]:
     """Yield ``(month, {dataset: array})`` per sample group in order, reading one group at a time."""
     with h5py.File(path, "r") as h5:

@@ -92,7 +92,8 @@ DRAW_CONFIG_KEYS: dict[str, tuple[str, ...]] = {
 """What the draw reads in addition; a schedule change re-runs the draw, not the fill."""
 NO_DRAW = {"mine": {"draw_rate_t_per_day": 300.0, "report_months": [1.0]},
            "cave": {"draw": {"rate_factors": None, "event_steps": 400, "extraction_height_m": None,
-                             "sample_every_events": 1, "energy_every_steps": 100}}}  # fmt: skip
+                             "sample_every_events": 1, "energy_every_steps": 100,
+                             "warm_up_columns": 0.0}}}  # fmt: skip
 """Draw values of a setup that only settles (they do not enter the settle deck)."""
 
 
@@ -176,7 +177,8 @@ class CaveSetup:
     density_kg_m3: float
     solid_fraction: float
     rates_kg_per_month: tuple[float, ...]
-    draw_months: float
+    draw_months: float  # DEM months drawn: the warm-up and the mine's reporting months
+    warm_up_months: float  # DEM months drawn before the mine's month 0 (cave.draw.warm_up_columns)
     event_steps: int
     extraction_height_m: float
     sample_every_events: int
@@ -227,6 +229,13 @@ class CaveSetup:
                 f"({geometry.drawpoints_x} × {geometry.drawpoints_y})"
             )
         rate = mine["draw_rate_t_per_day"] * 1000.0 * DAYS_PER_MONTH
+        column_kg = (
+            geometry.footprint_m2
+            * geometry.column_height_m
+            * mine["rock_density_kg_m3"]
+            * (1.0 - mine["bulk_porosity"])
+        )
+        warm_up = float(draw["warm_up_columns"]) * column_kg / (rate * sum(factors))
         provisional = cls(
             geometry=geometry,
             mine_opening_m=sector["opening_m"],
@@ -236,7 +245,8 @@ class CaveSetup:
             density_kg_m3=mine["rock_density_kg_m3"],
             solid_fraction=1.0 - mine["bulk_porosity"],
             rates_kg_per_month=tuple(float(rate * f) for f in factors),
-            draw_months=float(max(mine["report_months"])),
+            draw_months=warm_up + float(max(mine["report_months"])),
+            warm_up_months=warm_up,
             event_steps=draw["event_steps"],
             extraction_height_m=draw["extraction_height_m"] or 3.0 * radius,
             sample_every_events=draw["sample_every_events"],

@@ -9,7 +9,7 @@ what the back-analysis of ξ calls repeatedly.
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -19,7 +19,7 @@ from numpy.typing import NDArray
 
 from cavefrag.cave.draw_log import DrawLog
 from cavefrag.cave.elements import drawn_loading
-from cavefrag.cave.histories import read_element_table
+from cavefrag.cave.histories import read_element_table, read_warm_up_months
 from cavefrag.comminution.psd import SizeGrid
 from cavefrag.config_checks import void_ratio_from_porosity
 from cavefrag.hybrid.products import CAVE_STAGES, CaveMaterial
@@ -51,6 +51,10 @@ class DrawnSector:
     windows: tuple[Window, ...]
     n_drawpoints: int
     void_ratio: float
+    warm_up: Mapping[str, float] = field(
+        default_factory=lambda: {"months": 0.0, "elements_drawn": 0, "drawn_kg": 0.0}
+    )
+    """The warm-up draw before month 0: its DEM months, and the elements and mass it drew (not reported)."""
 
     @classmethod
     def from_files(
@@ -64,9 +68,12 @@ class DrawnSector:
     ) -> DrawnSector:
         """Join the draw log with the element table; each element's fall height from the air gap."""
         table = read_element_table(histories_path)
+        warm_up_months = read_warm_up_months(histories_path)
         log_table = pd.read_csv(draw_log_csv)
         log = DrawLog(log_table, rates_kg_per_month=(1.0,))
-        drawn = drawn_loading(log, table, cave["air_gap_m"], cave.get("air_gap_table"))
+        everything = drawn_loading(log, table, cave["air_gap_m"], cave.get("air_gap_table"), warm_up_months)
+        warm_up = everything["month"].to_numpy() < 0.0
+        drawn = everything[~warm_up].reset_index(drop=True)
         windows = tuple(reporting_windows(mine["report_months"]))
         drawn["window"] = window_index(drawn["month"].to_numpy(), windows)
         outside = drawn[drawn["window"] < 0]
@@ -77,7 +84,12 @@ class DrawnSector:
             )
         n_drawpoints = int(drawn["drawpoint"].max()) + 1 if len(drawn) else 0
         void_ratio = void_ratio_from_porosity(mine["bulk_porosity"])
-        return cls(grid, primary, drawn, windows, n_drawpoints, void_ratio)
+        record = {
+            "months": warm_up_months,
+            "elements_drawn": int(warm_up.sum()),
+            "drawn_kg": float(everything.loc[warm_up, "mass_kg"].sum()),
+        }
+        return cls(grid, primary, drawn, windows, n_drawpoints, void_ratio, record)
 
     def predict(self, material: CaveMaterial, energy_bins: int | None = None) -> SectorPrediction:
         """Per-stage PSDs per window and drawpoint (mass-weighted over the elements drawn there);
@@ -110,13 +122,17 @@ class DrawnSector:
         return SectorPrediction(self.windows, sector, drawpoints, window_mass, mass)
 
 
-def drawn_mass_check(drawn: pd.DataFrame, draw_log_total_kg: float) -> dict[str, float]:
-    """Mass drawn = Σ element masses = Σ over windows (relative differences)."""
+def drawn_mass_check(
+    drawn: pd.DataFrame, draw_log_total_kg: float, warm_up_kg: float = 0.0
+) -> dict[str, float]:
+    """Mass drawn = Σ element masses (+ what the warm-up drew) = Σ over windows (relative differences)."""
     by_window = drawn.groupby("window")["mass_kg"].sum().sum()
     total = float(drawn["mass_kg"].sum())
     return {
         "drawn_kg": total,
+        "warm_up_drawn_kg": float(warm_up_kg),
         "windows_kg": float(by_window),
-        "relative_difference_log_vs_elements": abs(total - draw_log_total_kg) / total,
+        "relative_difference_log_vs_elements": abs(total + warm_up_kg - draw_log_total_kg)
+        / draw_log_total_kg,
         "relative_difference_windows_vs_elements": abs(float(by_window) - total) / total,
     }

@@ -28,6 +28,7 @@ from cavefrag.hybrid.products import (
     cave_products,
     loading_bins,
 )
+from cavefrag.shear_cell.study import cave_xi_b
 
 ELEMENT_MASS_TOLERANCE = 1e-12
 """Largest |Σ retained − 1| of one element's product (mass conservation per element)."""
@@ -260,17 +261,18 @@ def shear_efficiency(cave: Mapping[str, Any], xi_b: Mapping[str, Any] | None) ->
         return float(value), {"source": "config cave.shear_efficiency_xi", "xi": float(value)}
     if xi_b is None:
         raise ValueError("cave.shear_efficiency_xi = 'from_shear_cell' needs the shear-cell xi_b.json")
-    study = xi_b["study_xi"]
-    xi = float(study["xi_b"])
+    xi, xi_se = cave_xi_b(xi_b)
     if not 0.0 < xi <= 1.0:
         raise ValueError(
             f"the shear-cell ξ_B = {xi!r} is outside (0, 1]: the lab attrition needs more than all the DEM "
-            "slip work under this normalisation and K_n; give cave.shear_efficiency_xi as a number"
+            "slip work with the lab material's A and b (attrition.lab_material); give "
+            "cave.shear_efficiency_xi as a number"
         )
+    calibration = xi_b["breakage_calibration"]
     return xi, {
-        "source": "shear cell study_xi xi_b",
+        "source": "shear cell breakage_calibration xi_b",
         "xi": xi,
-        "xi_se": float(study["xi_b_se"]),
-        "normalisation": xi_b["normalisation"],
-        "sigma_n_pa": float(study["sigma_n_pa"]),
+        "xi_se": xi_se,
+        "lab_material": calibration["lab_material"],
+        "sigma_n_pa": float(calibration["sigma_n_pa"]),
     }

@@ -10,6 +10,7 @@ import numpy as np
 import pandas as pd
 
 from cavefrag.shear_cell import attrition, lab
+from cavefrag.shear_cell.breakage_calibration import LabMaterial, calibrate_xi
 
 PAPER = {"omega_hat": 0.03245, "omega_hat_se": 0.00027, "xi_b_study_xi": 0.0465, "xi_b_study_stress": 0.0393}
 """The paper's figures (§3.3) to compare with."""
@@ -93,8 +94,16 @@ def xi_b_summary(
     lab_strain: np.ndarray,
     lab_fraction: np.ndarray,
     lab_sigma_pa: float,
+    material: LabMaterial,
 ) -> dict:
-    """ω̂ and ξ_B = α_B/ω̂ for both studies, the normalisation-free rates, and the paper's values.
+    """ξ_B for the cave, and ω̂ and ξ_B = α_B/ω̂ of law (3) for both studies with the paper's values.
+
+    ``breakage_calibration`` is the ξ_B the cave uses (:func:`cave_xi_b`): the efficiency at which the
+    DEM's specific slip work, broken by the lab material's eq. (2) (``material``), decays the fraction
+    kept on the largest sieve at the laboratory's α_B (:mod:`cavefrag.shear_cell.breakage_calibration`),
+    from the run at the laboratory stress; each study-2 row has the same figure at its σ_N
+    (``xi_b_breakage``). The law-(3) figures (``study_xi``, ``study_stress``) are the comparison with
+    the paper: their ξ_B is a number of K_n R², not of the rock.
 
     Study 1: ω̂ is the mean over its fits with ξ < 1 (the paper's "first three simulations") that are
     flagged ``ok`` (ValueError if none is); the ξ = 1 fit is reported for its quality, and every fit's
@@ -132,9 +141,27 @@ def xi_b_summary(
                 ),
             }
         )
+    calibrations = {
+        sigma: calibrate_xi(run.strain, run.slip_work_j, run.mass_kg, lab_fit, material)
+        for sigma, run in runs.items()
+    }
+    for row in stress_rows:
+        row["xi_b_breakage"] = calibrations[row["sigma_n_pa"]].xi_b
     at_lab = min(stress_rows, key=lambda r: abs(r["sigma_n_pa"] - lab_sigma_pa)) if stress_rows else None
+    lab_run = runs[min(runs, key=lambda s: abs(s - lab_sigma_pa))]
+    calibration = calibrations[lab_run.sigma_n_pa]
     worst = study1[study1.xi >= 1.0]
     return {
+        "breakage_calibration": {
+            **calibration.record(),
+            "sigma_n_pa": lab_run.sigma_n_pa,
+            "kn_n_per_m": lab_run.kn_n_per_m,
+            "lab_material": material.record(),
+            "measure": (
+                "xi x specific slip work (J/kg) -> one JK event (eq. 2, t-family, low-energy appearance) "
+                "-> mass fraction kept on the largest sieve; its decay rate per unit strain = alpha_B"
+            ),
+        },
         "normalisation": str(fits.normalisation.iloc[0]),
         "lab": {"alpha_b_per_strain": alpha, "alpha_b_se": alpha_se, "sigma_n_pa": lab_sigma_pa},
         "study_xi": {
@@ -161,12 +188,24 @@ def xi_b_summary(
         },
         "paper": PAPER,
         "meaning": (
-            "xi_b is the fraction of DEM slip work (under this normalisation and K_n) that law (3) "
-            "needs to reproduce the laboratory decay; values above 1 mean the lab attrition needs more "
-            "than all of it. lab_attrition_per_joule (1/J per particle) and per J/kg do not depend on "
-            "K_n or the normalisation."
+            "breakage_calibration.xi_b is the cave's xi: the fraction of the DEM's frictional slip work "
+            "(J/kg) that, fed to the lab material's t10 breakage, reproduces the laboratory decay. "
+            "study_xi/study_stress xi_b are law (3)'s (paper comparison): the fraction of slip work under "
+            "this normalisation and K_n, proportional to K_n. lab_attrition_per_joule (1/J per particle) "
+            "and per J/kg do not depend on K_n or the normalisation."
         ),
     }
+
+
+def cave_xi_b(summary: Mapping[str, Any]) -> tuple[float, float]:
+    """The ξ_B the cave uses and its standard error, from ``xi_b.json`` (:func:`xi_b_summary`)."""
+    calibration = summary["breakage_calibration"]
+    if calibration["flag"] != "ok":
+        raise ValueError(
+            "the shear cell's breakage calibration found no ξ that decays the lab fraction at α_B "
+            f"(flag {calibration['flag']!r}); give cave.shear_efficiency_xi as a number"
+        )
+    return float(calibration["xi_b"]), float(calibration["xi_b_se"])
 
 
 def shear_stresses_pa(shear: Mapping[str, Any]) -> list[float]:

@@ -25,6 +25,7 @@ from numpy.typing import NDArray
 from scipy import stats
 
 from cavefrag.config_checks import key_value
+from cavefrag.shear_cell.study import cave_xi_b
 
 MASS_OUTSIDE_TOLERANCE = 1e-6
 """Largest probability a normal or lognormal without ``low``/``high`` may put outside its key's range
@@ -324,8 +325,8 @@ def derived_xi(
     its 95 % interval / (2 × 1.96) (``xi_backanalysis.json``, a normal reading of that interval)."""
     out = {}
     if xi_b is not None:
-        study = xi_b["study_xi"]
-        out["from_shear_cell"] = {"mean": float(study["xi_b"]), "sd": float(study["xi_b_se"])}
+        mean, sd = cave_xi_b(xi_b)
+        out["from_shear_cell"] = {"mean": mean, "sd": sd}
     if backanalysis is not None:
         if not backanalysis["identifiable"] or backanalysis["at_bound"]:
             raise ValueError(

@@ -91,11 +91,22 @@ def test_window_blend_equals_the_direct_mass_weighted_mean(grid, primary, materi
 
 def test_shear_efficiency_from_config_or_from_the_shear_cell():
     assert shear_efficiency({"shear_efficiency_xi": 0.05}, None)[0] == 0.05
-    xi_b = {"normalisation": "kn_r2", "study_xi": {"xi_b": 0.09, "xi_b_se": 0.002, "sigma_n_pa": 24800.0}}
+    lab_material = {"a_pct": 62.0, "b_t_per_kwh": 0.9, "source": "assumed"}
+    calibration = {
+        "xi_b": 0.33,
+        "xi_b_se": 0.002,
+        "flag": "ok",
+        "sigma_n_pa": 24800.0,
+        "lab_material": lab_material,
+    }
+    xi_b = {"breakage_calibration": calibration, "study_xi": {"xi_b": 0.09}}  # law 3's ξ_B is not the cave's
     xi, record = shear_efficiency({"shear_efficiency_xi": "from_shear_cell"}, xi_b)
-    assert xi == 0.09 and record["normalisation"] == "kn_r2" and record["xi_se"] == 0.002
+    assert xi == 0.33 and record["lab_material"]["source"] == "assumed" and record["xi_se"] == 0.002
     with pytest.raises(ValueError, match=r"needs the shear-cell xi_b\.json"):
         shear_efficiency({"shear_efficiency_xi": "from_shear_cell"}, None)
-    xi_b["study_xi"]["xi_b"] = 1.4
+    calibration["xi_b"] = 1.4
     with pytest.raises(ValueError, match="outside \\(0, 1\\]"):
+        shear_efficiency({"shear_efficiency_xi": "from_shear_cell"}, xi_b)
+    calibration["flag"] = "unreachable"
+    with pytest.raises(ValueError, match="found no ξ"):
         shear_efficiency({"shear_efficiency_xi": "from_shear_cell"}, xi_b)

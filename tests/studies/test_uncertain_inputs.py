@@ -260,8 +260,9 @@ def test_derived_xi_from_the_result_files():
         "identifiable": True,
         "at_bound": False,
     }
-    derived = derived_xi({"study_xi": {"xi_b": 0.0905, "xi_b_se": 2.6e-5}}, back)
-    assert derived["from_shear_cell"] == {"mean": 0.0905, "sd": 2.6e-5}
+    calibration = {"xi_b": 0.3255, "xi_b_se": 1.6e-4, "flag": "ok"}
+    derived = derived_xi({"breakage_calibration": calibration, "study_xi": {"xi_b": 0.0905}}, back)
+    assert derived["from_shear_cell"] == {"mean": 0.3255, "sd": 1.6e-4}
     assert derived["from_backanalysis"]["mean"] == 0.0518
     assert derived["from_backanalysis"]["sd"] == pytest.approx((0.0587 - 0.0452) / 3.919927969)
     with pytest.raises(ValueError, match="identified"):

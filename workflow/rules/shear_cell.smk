@@ -65,6 +65,8 @@ rule attrition_fits:
     params:
         studies=SHEAR_STUDIES,
         normalisation=config["attrition"]["normalisation"],
+        lab_material=config["attrition"]["lab_material"],
+        ore=config["ore"],
         config_hash=SHEAR_HASH,
     log:
         f"{LOGS}/shear_cell/attrition_fits.log",

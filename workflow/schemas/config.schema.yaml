@@ -340,6 +340,7 @@ properties:
           extraction_height_m: {type: [number, "null"], exclusiveMinimum: 0, maximum: 30, default: null, description: "height of the extraction zone above each opening; elements whose centres are in it are drawn at an event (m); null = 1.5 element diameters"}
           sample_every_events: {type: integer, minimum: 1, maximum: 100000, default: 1, description: "element states are sampled every this many events (-); an element drawn between samples loses the strain of its last stretch, which is where it shears most"}
           energy_every_steps: {type: integer, minimum: 1, maximum: 1000000, default: 100, description: "DEM steps between the energy frames (every contact's dissipation rates, integrated in time: cave energy budget and each element's frictional work); must divide event_steps (-); 100 holds 99 % of the budget's dissipation on the CI sector, 200 96 %"}
+          warm_up_columns: {type: number, minimum: 0, maximum: 10, default: 1.0, description: "column masses (footprint × column height × bulk density) drawn before the mine's month 0, so that the windows see a mature cave whose rock came down the whole column; 0 = report from the settled fill (-)"}
       dem:
         type: object
         additionalProperties: false
@@ -458,6 +459,21 @@ properties:
         enum: [kn_r2, kn_r]
         default: kn_r2
         description: "E_i in law (3): K_n R² (J, default) or K_n R (the paper literally, N)"
+      lab_material:
+        type: object
+        additionalProperties: false
+        default: {}
+        description: >
+          breakage of the laboratory material, through which ξ_B is calibrated in the cave's own measure
+          (ξ × slip work per kg → eq. 2 t10 with the ore's t-family → fraction kept on the largest sieve;
+          docs/shear_cell.md). Extrudate 'C' has no published drop-weight A and b: the defaults are
+          ASSUMED (the example ore's), and ξ_B scales as 1/(A·b) for small decays
+        properties:
+          a_pct: {type: number, exclusiveMinimum: 0, maximum: 100, default: 62.0, description: "JK A of the lab material (%); default assumed"}
+          b_t_per_kwh: {type: number, exclusiveMinimum: 0, maximum: 20, default: 0.9, description: "JK b of the lab material (t/kWh); default assumed"}
+          top_size_m: {type: number, exclusiveMinimum: 0, maximum: 1, default: 4.0e-3, description: "upper size of the mono-sized lab feed (m); default assumed (the √2 sieve above 2.8 mm)"}
+          largest_sieve_m: {type: number, exclusiveMinimum: 0, maximum: 1, default: 2.8e-3, description: "largest sieve of the lab test, the one whose retained fraction decays at α_B (m); 2.8 mm in Bridgwater et al. (2003), paper §3.3"}
+          source: {type: string, enum: [assumed, measured], default: assumed, description: "whether a_pct and b_t_per_kwh were measured on the lab material (recorded in xi_b.json)"}
 
   measured:
     type: object

@@ -3,6 +3,7 @@
 from cavefrag.liggghts.history import read_history
 from cavefrag.logsetup import log_to
 from cavefrag.shear_cell import lab
+from cavefrag.shear_cell.breakage_calibration import LabMaterial
 from cavefrag.shear_cell.study import StudyRun, fit_table, xi_b_summary
 from cavefrag.tables import file_record, write_json
 
@@ -26,7 +27,15 @@ plan += [
 ]
 fits, curves = fit_table(runs, plan, snakemake.params.normalisation)
 lab_strain, lab_fraction = lab.read_lab_data(snakemake.input.lab)
-summary = xi_b_summary(fits, runs, lab_strain, lab_fraction, float(studies["study_xi"]["sigma_n_pa"]))
+material = LabMaterial.from_config(snakemake.params.lab_material, snakemake.params.ore)
+lab_sigma = float(studies["study_xi"]["sigma_n_pa"])
+summary = xi_b_summary(fits, runs, lab_strain, lab_fraction, lab_sigma, material)
+calibration = summary["breakage_calibration"]
+log.info(
+    "xi_B through the breakage model (lab material A = %g %%, b = %g t/kWh, %s): %.4g +- %.2g (%s)",
+    material.breakage.a_pct, material.breakage.b_t_per_kwh, material.source,
+    calibration["xi_b"], calibration["xi_b_se"], calibration["flag"],
+)  # fmt: skip
 summary["lab"]["csv"] = file_record(snakemake.input.lab)
 log.info("fits:\n%s", fits.to_string())
 for _, row in fits[fits.fit_flag != "ok"].iterrows():  # the fits table carries the flag (fit_flag)

@@ -57,12 +57,17 @@ summary = {
     "xi": xi_record,
     "windows": labels,
     "window_mass_kg": prediction.window_mass_kg.tolist(),
-    "mass_check": drawn_mass_check(drawn, total_log_kg),
+    "mass_check": drawn_mass_check(drawn, total_log_kg, sector.warm_up["drawn_kg"]),
+    "warm_up": sector.warm_up,
     "impact_specific_energy_kwh_per_t_mean": float(kwh_per_t_from_j_per_kg(impact.mean())),
     "shear_specific_energy_kwh_per_t_mean": float(kwh_per_t_from_j_per_kg(shear.mean())),
     "per_window": {
         label: {
             "elements": int((drawn["window"] == k).sum()),
+            "complete_history_mass_fraction": float(
+                drawn.loc[(drawn["window"] == k) & drawn["complete_history"], "mass_kg"].sum()
+                / drawn.loc[drawn["window"] == k, "mass_kg"].sum()
+            ),
             "mean_gamma": float(drawn.loc[drawn["window"] == k, "gamma"].mean()),
             "mean_max_octahedral_stress_pa": float(
                 drawn.loc[drawn["window"] == k, "max_mean_stress_pa"].mean()
