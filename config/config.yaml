@@ -32,10 +32,13 @@ ore:                  # JK drop-weight parameters (illustrative, A*b = 56: mediu
     # 0.01, far below Hardin's prediction; crushed rock shows D of 2.5-2.9 (Turcotte 1986).
     fractal_dimension: 2.8
 
-cave:                 # a 2 x 2 sector of a panel cave, 200 m of caved column (schema defaults)
+cave:                 # one drawpoint cell of a periodic panel, 200 m of caved column (schema defaults)
   air_gap_m: 20.0
   shear_efficiency_xi: 0.05
-  sector: {drawpoints_x: 2, drawpoints_y: 2, spacing_x_m: 15.0, spacing_y_m: 18.0, column_height_m: 200.0}
+  # Uniform draw of a periodic layout: every drawpoint cell is alike, so one cell is the panel (a 2 x 2
+  # cell gave the same drawpoint P50/P80 within 1 %, docs/cave.md) at a quarter of the DEM. Give
+  # drawpoints_x/y > 1 for non-uniform draw (cave.draw.rate_factors).
+  sector: {drawpoints_x: 1, drawpoints_y: 1, spacing_x_m: 15.0, spacing_y_m: 18.0, column_height_m: 200.0}
   dem: {settle_s: 60.0}
   nominal:            # only for `loading: nominal` (a quick look without the DEM)
     normal_stress_pa: 1.0e+6

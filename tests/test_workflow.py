@@ -115,25 +115,37 @@ def test_summary_matches_the_csvs(ci_results):
         assert list(summary["windows"][window]) == [*stage_names(cfg), "sag_feed"]
         for stage in stage_names(cfg):
             grid, retained = read_psd_csv(results / "psd" / f"{stage}_{window}.csv")
-            stats = summary["windows"][window][stage]
-            assert stats["p80_m"] == pytest.approx(psd.size_at_passing(grid, retained, 0.8), rel=1e-12)
+            stats, errors = summary["windows"][window][stage], summary["errors"][window][stage]
+            # each figure is the CSV's, rounded to the digit of its error (3 digits where it has none)
+            p80, p80_error = psd.size_at_passing(grid, retained, 0.8), errors["p80_m"]["error"]
+            assert stats["p80_m"] == pytest.approx(p80, abs=p80_error or 5e-3 * p80)
+            assert 0.0 < p80_error < 0.05 * p80
             assert stats["p50_m"] < stats["p80_m"]
             oversize = 100.0 * (1.0 - psd.passing_at(grid, retained, cfg["cave"]["oversize_m"]))
-            assert stats["percent_oversize"] == pytest.approx(oversize, rel=1e-12)
+            tolerance = errors["percent_oversize"]["error"] or 0.005 * oversize + 0.01
+            assert stats["percent_oversize"] == pytest.approx(oversize, abs=tolerance)
     last = summary["windows"][windows(cfg)[-1]]
     assert summary["sag_feed"]["p80_m"] < last["drawpoint"]["p80_m"] < summary["primary"]["p80_m"]
     assert summary["sag_feed"]["percent_below_1mm"] > summary["primary"]["percent_below_1mm"]
 
 
-def test_drawpoint_gets_finer_from_window_to_window_where_shear_dominates(ci_results):
+def test_the_warm_up_draws_one_column_before_month_0_so_the_windows_see_a_mature_cave(ci_results):
+    """cave.draw.warm_up_columns = 1: a column's mass is drawn before month 0 and not reported; what
+    the windows then draw came down the whole column (complete history), not the settled fill."""
     results, cfg = ci_results
-    first, second = (read_psd_csv(results / "psd" / f"drawpoint_{w}.csv")[1] for w in windows(cfg))
-    assert np.all(psd.passing(second) >= psd.passing(first) - 1e-12)
     energies = json.loads((results / "cave_energies.json").read_text())
+    sector, mine = cfg["cave"]["sector"], cfg["mine"]
+    column_kg = (
+        sector["drawpoints_x"] * sector["spacing_x_m"] * sector["drawpoints_y"] * sector["spacing_y_m"]
+        * sector["column_height_m"] * mine["rock_density_kg_m3"] * (1.0 - mine["bulk_porosity"])
+    )  # fmt: skip
+    assert energies["warm_up"]["drawn_kg"] == pytest.approx(column_kg, rel=0.05)  # + the last event's
     assert energies["mass_check"]["relative_difference_windows_vs_elements"] < 1e-12
     assert energies["mass_check"]["relative_difference_log_vs_elements"] < 1e-12
-    per_window = energies["per_window"]
-    assert per_window[windows(cfg)[1]]["mean_gamma"] > per_window[windows(cfg)[0]]["mean_gamma"]
+    for window in windows(cfg):
+        assert energies["per_window"][window]["complete_history_mass_fraction"] > 0.9, window
+    drawn = pd.read_csv(results / "cave" / "drawn_elements.csv")
+    assert drawn["month"].min() >= 0.0 and drawn["month"].max() < max(mine["report_months"])
 
 
 def test_back_analysis_recovers_the_synthetic_xi_or_says_it_cannot(ci_results):

@@ -247,10 +247,16 @@ def primary_from_config(primary_psd: Mapping[str, Any], grid: SizeGrid) -> NDArr
     return from_table(grid, p["size_m"], p["retained"])
 
 
-def summary_statistics(grid: SizeGrid, retained: ArrayLike) -> dict[str, float]:
-    """P50 and P80 (m) and the percentage finer than 1 mm of one PSD."""
-    return {
+def summary_statistics(
+    grid: SizeGrid, retained: ArrayLike, oversize_m: float | None = None
+) -> dict[str, float]:
+    """P50 and P80 (m) and the percentage finer than 1 mm of one PSD; with ``oversize_m``, also the
+    percentage coarser than it (``percent_oversize``)."""
+    stats = {
         "p50_m": size_at_passing(grid, retained, 0.5),
         "p80_m": size_at_passing(grid, retained, 0.8),
         "percent_below_1mm": 100.0 * float(passing_at(grid, retained, 1e-3)),
     }
+    if oversize_m is not None:
+        stats["percent_oversize"] = 100.0 * (1.0 - float(passing_at(grid, retained, oversize_m)))
+    return stats

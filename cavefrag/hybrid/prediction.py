@@ -8,7 +8,8 @@ what the back-analysis of ξ calls repeatedly.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+import dataclasses
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -90,6 +91,15 @@ class DrawnSector:
             "drawn_kg": float(everything.loc[warm_up, "mass_kg"].sum()),
         }
         return cls(grid, primary, drawn, windows, n_drawpoints, void_ratio, record)
+
+    def with_windows(self, windows: Sequence[Window]) -> DrawnSector:
+        """The same drawn elements grouped into other windows (e.g. :func:`cavefrag.hybrid.precision.
+        batch_windows`); every element must fall in one of them."""
+        drawn = self.drawn.copy()
+        drawn["window"] = window_index(drawn["month"].to_numpy(), windows)
+        if np.any(drawn["window"] < 0):
+            raise ValueError("some drawn elements fall outside the given windows")
+        return dataclasses.replace(self, drawn=drawn, windows=tuple(windows))
 
     def predict(self, material: CaveMaterial, energy_bins: int | None = None) -> SectorPrediction:
         """Per-stage PSDs per window and drawpoint (mass-weighted over the elements drawn there);

@@ -36,7 +36,7 @@ ore:                  # JK drop-weight parameters (illustrative, A*b = 104: soft
 
 cave:
   air_gap_m: 8.0
-  sector: {drawpoints_x: 2, drawpoints_y: 2, column_height_m: 120.0}
+  sector: {drawpoints_x: 1, drawpoints_y: 1, column_height_m: 120.0}
   dem: {settle_s: 40.0}
   nominal:            # only for `loading: nominal` (a quick look without the DEM)
     normal_stress_pa: 4.0e+5

@@ -5,9 +5,13 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 import pytest
 
+from cavefrag.cave.draw_log import DrawLog
+from cavefrag.cave.elements import drawn_loading
 from cavefrag.cave.geometry import drawbell_floor, gates, horizontal_projected_area_m2, normals
+from cavefrag.cave.histories import WORK_FIELDS
 from cavefrag.cave.setup import (
     DAYS_PER_MONTH,
     MIN_OPENING_DIAMETERS,
@@ -81,3 +85,34 @@ def test_energy_frames_must_divide_the_event():
     cfg["cave"]["draw"]["energy_every_steps"] = 300  # event_steps 800
     with pytest.raises(ValueError, match=r"'cave\.draw\.energy_every_steps' = 300 must divide"):
         CaveSetup.from_config(settle_params(cfg), draw_params(cfg))
+
+
+def test_the_warm_up_draws_one_column_mass_before_month_0():
+    cfg = load_config(REPO / "config" / "config.yaml")
+    setup = CaveSetup.from_config(settle_params(cfg), draw_params(cfg))
+    g, mine = setup.geometry, cfg["mine"]
+    column_kg = (
+        g.footprint_m2 * g.column_height_m * mine["rock_density_kg_m3"] * (1.0 - mine["bulk_porosity"])
+    )
+    assert setup.warm_up_months == pytest.approx(column_kg / setup.total_rate_kg_per_month, rel=1e-12)
+    assert setup.draw_months == pytest.approx(setup.warm_up_months + max(mine["report_months"]), rel=1e-12)
+    cfg["cave"]["draw"]["warm_up_columns"] = 0.0
+    bare = CaveSetup.from_config(settle_params(cfg), draw_params(cfg))
+    assert bare.warm_up_months == 0.0 and bare.draw_months == max(mine["report_months"])
+
+
+def test_drawn_elements_get_the_mines_months_and_a_complete_history_flag():
+    """Month 0 is the end of the warm-up; an element that entered after the draw began is complete."""
+    log = DrawLog(
+        pd.DataFrame({"id": [1, 2, 3], "drawpoint": 0, "step": [10, 20, 30], "mass_kg": 1.0, "radius_m": 1.0,
+                      "x_m": 0.0, "y_m": 0.0, "z_m": 0.0, "month": [2.0, 12.0, 15.0]}),
+        rates_kg_per_month=(1.0,),
+    )  # fmt: skip
+    table = {"id": np.array([3, 2, 1]), "entry_month": np.array([11.0, 0.5, 0.0])}
+    table |= {k: np.zeros(3) for k in ("gamma", "stress_gamma_pa", "max_mean_stress_pa")}
+    table |= {k: np.zeros(3) for k in ("max_interval_mean_stress_pa", *WORK_FIELDS)}
+    table |= {k: np.zeros(3) for k in ("months_plug", "months_shearing", "months_stagnant")}
+    drawn = drawn_loading(log, table, 20.0, None, warm_up_months=10.0)
+    np.testing.assert_allclose(drawn["month"], [-8.0, 2.0, 5.0])
+    np.testing.assert_allclose(drawn["entry_month"], [-10.0, -9.5, 1.0])
+    assert drawn["complete_history"].tolist() == [False, True, True]

@@ -81,6 +81,7 @@ if DEM_CAVE:
         output:
             **hybrid_outputs(),
             drawpoints=f"{RESULTS}/cave/drawpoint_psds.csv",
+            batches=f"{RESULTS}/cave/batch_drawpoint_psds.csv",
             elements=f"{RESULTS}/cave/drawn_elements.csv",
             energies=f"{RESULTS}/cave_energies.json",
         params:

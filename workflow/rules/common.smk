@@ -133,6 +133,11 @@ def uncertainty_inputs(wildcards):
     return inputs
 
 
+def batches_input(wildcards):
+    """The drawpoint PSDs of each window's batches (the realisation error), for a DEM cave."""
+    return {"batches": f"{RESULTS}/cave/batch_drawpoint_psds.csv"} if DEM_CAVE else {}
+
+
 def bands_input(wildcards):
     return {"bands": f"{UNCERTAINTY_DIR}/bands.csv"} if UNCERTAIN else {}
 

@@ -4,6 +4,7 @@
 rule cave_to_mill:
     input:
         unpack(bands_input),
+        unpack(batches_input),
         primary=psd_csv(PRIMARY_STAGE),
         stages=[psd_csv(stage, w) for w in WINDOWS for stage in [*CAVE_STAGES, *CIRCUIT_STAGES, SAG_FEED_STAGE]],
         measured_sag_feed=MEASURED["sag_feed_csv"] or [],
@@ -19,6 +20,8 @@ rule cave_to_mill:
         stages=[*CAVE_STAGES, *CIRCUIT_STAGES, SAG_FEED_STAGE],
         oversize_m=config["cave"]["oversize_m"],
         loading=config["cave"]["loading"],
+        ore=without("ore", "hardin"),
+        devices=config["circuit"]["devices"],
         description=config["mine"].get("description", config["mine"]["name"]),
         band_samples=UNCERTAINTY["samples"],
     log:

@@ -6,6 +6,7 @@ from pathlib import Path
 import pandas as pd
 
 from cavefrag.comminution.energy import kwh_per_t_from_j_per_kg
+from cavefrag.hybrid.precision import BATCHES, batch_windows
 from cavefrag.hybrid.prediction import DrawnSector, drawn_mass_check
 from cavefrag.hybrid.products import CAVE_STAGES, CaveMaterial, specific_energies
 from cavefrag.hybrid.windows import element_loading, shear_efficiency
@@ -21,7 +22,9 @@ sector = DrawnSector.from_files(
     snakemake.input.histories, snakemake.input.draw_log, grid, primary, cfg["mine"], cfg["cave"]
 )
 bins = cfg["cave"]["energy_bins"]
-prediction = sector.predict(CaveMaterial.from_config(cfg, xi=xi), energy_bins=bins)
+material = CaveMaterial.from_config(cfg, xi=xi)
+prediction = sector.predict(material, energy_bins=bins)
+batches = sector.with_windows(batch_windows(sector.windows)).predict(material, energy_bins=bins)
 contrast = sector.predict(CaveMaterial.from_config(cfg, xi=1.0), energy_bins=bins)
 labels = [w.label for w in sector.windows]
 for k, label in enumerate(labels):
@@ -44,11 +47,24 @@ for k, label in enumerate(labels):
             )
         )
 write_dataframe_csv(snakemake.output.drawpoints, pd.concat(rows, ignore_index=True))
+batch_rows = [  # the realisation error's batches: BATCHES stretches of draw time per window
+    pd.DataFrame(
+        {
+            "window": sector.windows[j // BATCHES].label,
+            "batch": window.label,
+            "stage": stage,
+            "mass_kg": batches.window_mass_kg[j],
+            "size_m": grid.upper_m,
+            "retained": batches.sector[stage][j],
+        }
+    )
+    for j, window in enumerate(batches.windows)
+    for stage in CAVE_STAGES
+]
+write_dataframe_csv(snakemake.output.batches, pd.concat(batch_rows, ignore_index=True))
 
 drawn = sector.drawn.copy()
-impact, shear = specific_energies(
-    element_loading(drawn, sector.void_ratio), CaveMaterial.from_config(cfg, xi=xi)
-)
+impact, shear = specific_energies(element_loading(drawn, sector.void_ratio), material)
 drawn["impact_energy_j_per_kg"], drawn["shear_energy_j_per_kg"] = impact, shear
 write_dataframe_csv(snakemake.output.elements, drawn)
 total_log_kg = float(pd.read_csv(snakemake.input.draw_log)["mass_kg"].sum())

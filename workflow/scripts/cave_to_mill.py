@@ -1,8 +1,15 @@
 """Fig.-7-like chart (primary → drawpoint windows → each device → SAG feed) and the per-window summary."""
 
+import pandas as pd
+
 from cavefrag.cave_plots import Bands, cave_to_mill_dem_chart
 from cavefrag.comminution import psd
+from cavefrag.comminution.breakage import OreBreakage
+from cavefrag.comminution.circuit import build_flowsheet
+from cavefrag.config_checks import SAG_FEED_STAGE
 from cavefrag.hybrid.measured import read_measured_psd
+from cavefrag.hybrid.precision import batch_psd_figures, error_record, rounded, stage_errors
+from cavefrag.hybrid.products import CAVE_STAGES
 from cavefrag.logsetup import log_to
 from cavefrag.studies.uncertainty import band_label, read_bands
 from cavefrag.tables import read_psd_csv, write_json
@@ -14,18 +21,39 @@ paths = iter(snakemake.input.stages)
 psds = {(w, stage): read_psd_csv(next(paths))[1] for w in windows for stage in stages}
 
 
-def statistics(retained):
-    stats = psd.summary_statistics(grid, retained)
-    stats["percent_oversize"] = 100.0 * (1.0 - float(psd.passing_at(grid, retained, oversize_m)))
-    return stats
-
-
+figures = {
+    w: {stage: psd.summary_statistics(grid, psds[w, stage], oversize_m) for stage in stages} for w in windows
+}
+errors = None
+if snakemake.input.get("batches"):  # a DEM cave: each window's realisation error from its batches
+    devices = build_flowsheet(snakemake.params.devices, OreBreakage.from_config(snakemake.params.ore))
+    batch_table = pd.read_csv(snakemake.input.batches)
+    errors = {}
+    for w in windows:
+        rows = batch_table[batch_table.window == w]
+        batch_figures = [
+            batch_psd_figures(
+                grid,
+                {stage: part[part.stage == stage].retained.to_numpy(float) for stage in CAVE_STAGES},
+                devices,
+                oversize_m,
+                SAG_FEED_STAGE,
+            )
+            for _, part in rows.groupby("batch", sort=False)
+        ]
+        errors[w] = stage_errors(figures[w], batch_figures)
 summary = {
     "cave_loading": snakemake.params.loading,
     "oversize_m": oversize_m,
     "units": {"p50_m": "m", "p80_m": "m", "percent_below_1mm": "%", "percent_oversize": "% above oversize_m"},
-    "primary": statistics(primary),
-    "windows": {w: {stage: statistics(psds[w, stage]) for stage in stages} for w in windows},
+    "digits": (
+        "each figure is rounded to its error (first significant digit, two when it starts with 1): the "
+        "realisation error from the window's batches of draw time and the DEM's draw-speed error, in "
+        "quadrature (errors, cavefrag.hybrid.precision); the nominal cave has no error and keeps 3 digits"
+    ),
+    "primary": rounded({"primary": psd.summary_statistics(grid, primary, oversize_m)}, None)["primary"],
+    "windows": {w: rounded(figures[w], errors[w] if errors else None) for w in windows},
+    "errors": {w: error_record(errors[w]) for w in windows} if errors else None,
 }
 last = windows[-1]
 summary["sag_feed"] = {"window": last, **summary["windows"][last][stages[-1]]}

@@ -1,0 +1,156 @@
+"""How many digits a cave forecast has: the realisation error of a window's PSD figures and honest rounding.
+
+A window's drawpoint PSD is the mass-weighted mean over the elements drawn in it; which elements come
+down, and how they were loaded, is one realisation of a chaotic granular flow. Its scatter is
+estimated inside every run by **batch means**: the window is cut into :data:`BATCHES` consecutive
+stretches of draw time, each stretch's PSD figures are computed as the window's are, and the standard
+error of the window's figure is sd(batches)/√B (the batches are drawn at different times, so they are
+close to independent once the flow has forgotten the fill; ``benchmarks/bench_cave_fills.py`` checks
+this estimate against the scatter between DEM fills of other seeds). The draw-speed (numerical) error
+of the DEM is added in quadrature from :data:`DRAW_SPEED_ERROR`.
+
+Figures are then printed to the first significant digit of their error (two when it starts with 1):
+:func:`honest_round`.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+from numpy.typing import NDArray
+
+from cavefrag.comminution.circuit import run_flowsheet
+from cavefrag.comminution.devices import Device
+from cavefrag.comminution.psd import SizeGrid, summary_statistics
+from cavefrag.hybrid.windows import Window
+
+BATCHES = 4
+"""Consecutive stretches of draw time per window for the batch-means error."""
+
+DRAW_SPEED_ERROR = {"p50_m": 0.008, "p80_m": 0.001, "percent_below_1mm": 0.17}
+"""Error of the DEM's accelerated draw at the default ``cave.draw.event_steps`` = 800 against 1600
+(docs/speed_accuracy.md, study sector): relative for P50 and P80, percentage points for % < 1 mm."""
+
+RELATIVE_FIGURES = ("p50_m", "p80_m")
+"""Figures whose error is relative (the others, percentages, in percentage points)."""
+
+
+def batch_windows(windows: Sequence[Window], batches: int = BATCHES) -> list[Window]:
+    """Each window cut into ``batches`` equal stretches of draw months, in order (window k's batches
+    are entries k·B … k·B + B − 1)."""
+    if batches < 2:
+        raise ValueError(f"batches must be ≥ 2 for a scatter, got {batches!r}")
+    out = []
+    for window in windows:
+        edges = np.linspace(window.start_month, window.end_month, batches + 1)
+        out += [Window(float(a), float(b)) for a, b in itertools.pairwise(edges)]
+    return out
+
+
+def batch_error(values: Sequence[float]) -> float:
+    """Standard error of the mean of batch values, sd/√B (sample sd; NaN with fewer than 2 values)."""
+    v = np.asarray([x for x in values if math.isfinite(x)], dtype=float)
+    if v.size < 2:
+        return math.nan
+    return float(v.std(ddof=1) / math.sqrt(v.size))
+
+
+def figure_error(name: str, value: float, batch_values: Sequence[float]) -> dict[str, float]:
+    """A figure with its errors (same units as the figure): realisation (batch means), draw speed,
+    and their quadrature sum ``error``; ``value`` rounded to that error (:func:`honest_round`)."""
+    realisation = batch_error(batch_values)
+    speed = DRAW_SPEED_ERROR.get(name, 0.0) * (abs(value) if name in RELATIVE_FIGURES else 1.0)
+    total = math.hypot(realisation, speed) if math.isfinite(realisation) else speed
+    return {
+        "value": honest_round(value, total) if total > 0.0 else three_digits(name, value),
+        "error": significant(total),
+        "realisation_error": significant(realisation),
+        "draw_speed_error": significant(speed),
+    }
+
+
+def three_digits(name: str, value: float) -> float:
+    """A figure without an error estimate: 3 significant digits, percentages also to 0.01 pp."""
+    if not math.isfinite(value) or value == 0.0:
+        return value
+    kept = float(f"{value:.3g}")
+    return kept if name in RELATIVE_FIGURES else round(kept, 2)
+
+
+def significant(error: float) -> float:
+    """An error to its first significant digit (two when that digit is 1); NaN and 0 unchanged."""
+    if not math.isfinite(error) or error <= 0.0:
+        return error
+    return round(error, _decimals(error))
+
+
+def honest_round(value: float, error: float) -> float:
+    """``value`` rounded to the decimal of its error's first significant digit (two when it is 1);
+    unchanged when the error is 0 or not finite."""
+    if not math.isfinite(value) or not math.isfinite(error) or error <= 0.0:
+        return value
+    return round(value, _decimals(error))
+
+
+def _decimals(error: float) -> int:
+    exponent = math.floor(math.log10(error))
+    leading = error / 10.0**exponent
+    digits = 2 if round(leading, 6) < 2.0 else 1
+    return digits - 1 - exponent
+
+
+def stage_errors(
+    figures: Mapping[str, Mapping[str, float]], batch_figures: Sequence[Mapping[str, Mapping[str, float]]]
+) -> dict[str, dict[str, dict[str, float]]]:
+    """``{stage: {figure: figure_error(...)}}`` of one window from its figures ``{stage: {figure:
+    value}}`` and the same figures of each of its batches (stages missing from the batches get the
+    draw-speed error only)."""
+    return {
+        stage: {
+            name: figure_error(name, value, [b[stage][name] for b in batch_figures if stage in b])
+            for name, value in values.items()
+        }
+        for stage, values in figures.items()
+    }
+
+
+def batch_psd_figures(
+    grid: SizeGrid,
+    batch_psds: Mapping[str, NDArray[np.float64]],
+    devices: Sequence[Device],
+    oversize_m: float,
+    sag_feed_stage: str,
+) -> dict[str, dict[str, float]]:
+    """One batch's figures per stage: its cave-stage PSDs (``batch_psds``, keyed by stage, with
+    ``drawpoint``) and what the handling circuit makes of its drawpoint PSD, down to the SAG feed."""
+    out = {stage: summary_statistics(grid, retained, oversize_m) for stage, retained in batch_psds.items()}
+    products = run_flowsheet(grid, batch_psds["drawpoint"], devices)
+    for name, product in products:
+        out[name] = summary_statistics(grid, product, oversize_m)
+    out[sag_feed_stage] = summary_statistics(grid, products[-1][1], oversize_m)
+    return out
+
+
+def rounded(
+    figures: Mapping[str, Mapping[str, float]], errors: Mapping[str, Mapping[str, Mapping[str, float]]] | None
+) -> dict[str, dict[str, float]]:
+    """``{stage: {figure: value}}`` rounded to their errors (:func:`stage_errors`), or to 3 significant
+    digits where there is no error estimate (the nominal cave, the primary PSD)."""
+    return {
+        stage: {k: errors[stage][k]["value"] if errors else three_digits(k, v) for k, v in values.items()}
+        for stage, values in figures.items()
+    }
+
+
+def error_record(
+    errors: Mapping[str, Mapping[str, Mapping[str, float]]],
+) -> dict[str, dict[str, dict[str, float]]]:
+    """:func:`stage_errors` without the rounded values: ``{stage: {figure: {error, realisation_error,
+    draw_speed_error}}}``."""
+    return {
+        stage: {k: {e: v for e, v in f.items() if e != "value"} for k, f in by_stage.items()}
+        for stage, by_stage in errors.items()
+    }
