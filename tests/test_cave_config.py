@@ -41,12 +41,12 @@ def test_the_cave_numbers_are_covered():
         (
             "cave.draw.rate_factors",
             [1.0, 2.0],
-            "'cave.draw.rate_factors' = [1.0, 2.0]: 2 values but the sector has 4",
+            "'cave.draw.rate_factors' = [1.0, 2.0]: 2 values but the sector has 1",
         ),
         (
             "cave.draw.rate_factors",
-            [1.0, NAN, 1.0, 1.0],
-            "'cave.draw.rate_factors[1]' = nan: must be a finite number",
+            [NAN, 1.0],
+            "'cave.draw.rate_factors[0]' = nan: must be a finite number",
         ),
         ("cave.sector.opening_m", 18.0, "'cave.sector.opening_m' = 18.0: must be smaller than both"),
         ("cave.sector.boundary", "open", "'cave.sector.boundary' = 'open': 'open' is not one of"),

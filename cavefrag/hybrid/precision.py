@@ -24,7 +24,7 @@ from numpy.typing import NDArray
 
 from cavefrag.comminution.circuit import run_flowsheet
 from cavefrag.comminution.devices import Device
-from cavefrag.comminution.psd import SizeGrid, summary_statistics
+from cavefrag.comminution.psd import SQRT2, SizeGrid, summary_statistics
 from cavefrag.hybrid.windows import Window
 
 BATCHES = 4
@@ -33,6 +33,16 @@ BATCHES = 4
 DRAW_SPEED_ERROR = {"p50_m": 0.008, "p80_m": 0.001, "percent_below_1mm": 0.17}
 """Error of the DEM's accelerated draw at the default ``cave.draw.event_steps`` = 800 against 1600
 (docs/speed_accuracy.md, study sector): relative for P50 and P80, percentage points for % < 1 mm."""
+
+SIZE_GRID_ERROR = {
+    "p50_m": {SQRT2: 0.0093, 2.0: 0.067},
+    "p80_m": {SQRT2: 0.0008, 2.0: 0.018},
+    "percent_below_1mm": {SQRT2: 0.015, 2.0: 0.33},
+    "percent_oversize": {SQRT2: 0.44, 2.0: 1.93},
+}
+"""Error of the figures from the sieve series (``size_classes.ratio``) against the ⁴√2 series
+(docs/speed_accuracy.md, comminution; relative for P50 and P80, percentage points otherwise; for %
+oversize the largest passing error over the sieves)."""
 
 RELATIVE_FIGURES = ("p50_m", "p80_m")
 """Figures whose error is relative (the others, percentages, in percentage points)."""
@@ -58,17 +68,31 @@ def batch_error(values: Sequence[float]) -> float:
     return float(v.std(ddof=1) / math.sqrt(v.size))
 
 
-def figure_error(name: str, value: float, batch_values: Sequence[float]) -> dict[str, float]:
-    """A figure with its errors (same units as the figure): realisation (batch means), draw speed,
-    and their quadrature sum ``error``; ``value`` rounded to that error (:func:`honest_round`)."""
+def size_grid_error(name: str, ratio: float) -> float:
+    """Error of a figure from the sieve series of ``ratio`` (:data:`SIZE_GRID_ERROR`, linear in
+    ln ratio between the measured ratios, their end values beyond them)."""
+    table = SIZE_GRID_ERROR.get(name)
+    if table is None:
+        return 0.0
+    ratios = sorted(table)
+    return float(np.interp(math.log(ratio), [math.log(r) for r in ratios], [table[r] for r in ratios]))
+
+
+def figure_error(
+    name: str, value: float, batch_values: Sequence[float], grid_ratio: float
+) -> dict[str, float]:
+    """A figure with its errors (same units as the figure): realisation (batch means), numerical
+    (draw speed and size grid in quadrature), and their quadrature sum ``error``; ``value`` rounded to
+    that error (:func:`honest_round`)."""
     realisation = batch_error(batch_values)
-    speed = DRAW_SPEED_ERROR.get(name, 0.0) * (abs(value) if name in RELATIVE_FIGURES else 1.0)
-    total = math.hypot(realisation, speed) if math.isfinite(realisation) else speed
+    scale = abs(value) if name in RELATIVE_FIGURES else 1.0
+    numerical = scale * math.hypot(DRAW_SPEED_ERROR.get(name, 0.0), size_grid_error(name, grid_ratio))
+    total = math.hypot(realisation, numerical) if math.isfinite(realisation) else numerical
     return {
         "value": honest_round(value, total) if total > 0.0 else three_digits(name, value),
         "error": significant(total),
         "realisation_error": significant(realisation),
-        "draw_speed_error": significant(speed),
+        "numerical_error": significant(numerical),
     }
 
 
@@ -103,14 +127,16 @@ def _decimals(error: float) -> int:
 
 
 def stage_errors(
-    figures: Mapping[str, Mapping[str, float]], batch_figures: Sequence[Mapping[str, Mapping[str, float]]]
+    figures: Mapping[str, Mapping[str, float]],
+    batch_figures: Sequence[Mapping[str, Mapping[str, float]]],
+    grid_ratio: float,
 ) -> dict[str, dict[str, dict[str, float]]]:
     """``{stage: {figure: figure_error(...)}}`` of one window from its figures ``{stage: {figure:
     value}}`` and the same figures of each of its batches (stages missing from the batches get the
-    draw-speed error only)."""
+    numerical error only); ``grid_ratio`` is the sieve series' ratio."""
     return {
         stage: {
-            name: figure_error(name, value, [b[stage][name] for b in batch_figures if stage in b])
+            name: figure_error(name, value, [b[stage][name] for b in batch_figures if stage in b], grid_ratio)
             for name, value in values.items()
         }
         for stage, values in figures.items()
@@ -149,8 +175,17 @@ def error_record(
     errors: Mapping[str, Mapping[str, Mapping[str, float]]],
 ) -> dict[str, dict[str, dict[str, float]]]:
     """:func:`stage_errors` without the rounded values: ``{stage: {figure: {error, realisation_error,
-    draw_speed_error}}}``."""
+    numerical_error}}}``."""
     return {
         stage: {k: {e: v for e, v in f.items() if e != "value"} for k, f in by_stage.items()}
         for stage, by_stage in errors.items()
     }
+
+
+def p80_text(value_m: float, error_m: float | None) -> str:
+    """``P80 143 ± 2 mm`` for a chart legend: mm, with the digits of the error (no ± without one)."""
+    if error_m is None or not math.isfinite(error_m) or error_m <= 0.0:
+        return f"P80 {1000.0 * three_digits('p80_m', value_m):g} mm"
+    value_mm, error_mm = 1000.0 * value_m, 1000.0 * error_m
+    digits = max(_decimals(error_mm), 0)
+    return f"P80 {honest_round(value_mm, error_mm):.{digits}f} ± {significant(error_mm):.{digits}f} mm"

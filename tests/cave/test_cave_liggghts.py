@@ -36,6 +36,7 @@ def tiny_config(boundary: str = "periodic") -> dict:
     cfg = load_config(REPO / "config" / "ci.yaml")
     cfg["cave"]["sector"].update(drawpoints_x=1, drawpoints_y=1, column_height_m=40.0, boundary=boundary)
     cfg["cave"]["dem"].update(settle_s=20.0)
+    cfg["cave"]["draw"]["warm_up_columns"] = 0.0  # these tests check the draw itself, not a mature cave
     cfg["mine"]["report_months"] = [0.5, 1.0]
     return cfg
 

@@ -28,6 +28,7 @@ def short_copy(mine: str, sector: dict) -> dict:
     cfg = load_config(REPO / mine)
     cfg["cave"]["sector"].update(sector)
     cfg["cave"]["dem"].update(settle_s=20.0, ranks=2)
+    cfg["cave"]["draw"]["warm_up_columns"] = 0.0  # a short draw: the sector's flow, not a mature cave
     cfg["mine"]["report_months"] = [0.05]
     return cfg
 

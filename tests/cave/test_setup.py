@@ -33,6 +33,7 @@ def test_air_gap_is_constant_or_linear_in_the_table_and_constant_beyond():
 
 def test_default_sector_rates_opening_and_timestep():
     cfg = load_config(REPO / "config" / "config.yaml")
+    cfg["cave"]["sector"].update(drawpoints_x=2, drawpoints_y=2)
     cfg["cave"]["draw"]["rate_factors"] = [1.0, 2.0, 1.0, 0.5]
     setup = CaveSetup.from_config(settle_params(cfg), draw_params(cfg))
     rate = cfg["mine"]["draw_rate_t_per_day"] * 1000.0 * DAYS_PER_MONTH

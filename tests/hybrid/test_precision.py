@@ -7,14 +7,18 @@ import math
 import numpy as np
 import pytest
 
+from cavefrag.comminution.psd import SQRT2
 from cavefrag.hybrid.precision import (
     DRAW_SPEED_ERROR,
+    SIZE_GRID_ERROR,
     batch_error,
     batch_windows,
     figure_error,
     honest_round,
+    p80_text,
     rounded,
     significant,
+    size_grid_error,
 )
 from cavefrag.hybrid.windows import Window
 
@@ -49,15 +53,23 @@ def test_batch_error_is_the_standard_error_of_the_mean_of_independent_batches():
     assert math.isnan(batch_error([1.0])) and math.isnan(batch_error([1.0, math.nan]))
 
 
-def test_figure_error_adds_the_draw_speed_error_in_quadrature():
+def test_figure_error_adds_the_numerical_errors_in_quadrature():
     value, batches = 0.5, [0.48, 0.50, 0.52, 0.50]
     realisation = np.std(batches, ddof=1) / 2.0
-    speed = DRAW_SPEED_ERROR["p50_m"] * value
-    result = figure_error("p50_m", value, batches)
-    assert result["error"] == significant(math.hypot(realisation, speed))
-    assert result["draw_speed_error"] == significant(speed)
-    fines = figure_error("percent_below_1mm", 4.0, [4.0, 4.0, 4.0, 4.0])  # pp, not relative
-    assert fines["error"] == significant(DRAW_SPEED_ERROR["percent_below_1mm"])
+    numerical = value * math.hypot(DRAW_SPEED_ERROR["p50_m"], SIZE_GRID_ERROR["p50_m"][SQRT2])
+    result = figure_error("p50_m", value, batches, SQRT2)
+    assert result["error"] == significant(math.hypot(realisation, numerical))
+    assert result["numerical_error"] == significant(numerical)
+    fines = figure_error("percent_below_1mm", 4.0, [4.0, 4.0, 4.0, 4.0], 2.0)  # pp, not relative
+    assert fines["error"] == significant(math.hypot(DRAW_SPEED_ERROR["percent_below_1mm"], 0.33))
+
+
+def test_the_size_grid_error_follows_the_measured_ratios():
+    assert size_grid_error("p50_m", SQRT2) == SIZE_GRID_ERROR["p50_m"][SQRT2]
+    assert size_grid_error("p50_m", 2.0) == SIZE_GRID_ERROR["p50_m"][2.0]
+    assert size_grid_error("p50_m", 2**0.75) == pytest.approx(0.5 * (0.0093 + 0.067))  # halfway in ln r
+    assert size_grid_error("p50_m", 1.1) == SIZE_GRID_ERROR["p50_m"][SQRT2]  # finer: the √2 value
+    assert size_grid_error("p50_m", 3.0) == SIZE_GRID_ERROR["p50_m"][2.0]
 
 
 def test_batches_split_each_window_into_equal_stretches_of_draw_time():
@@ -75,5 +87,11 @@ def test_without_an_error_three_significant_digits_are_kept():
 
 
 def test_a_figure_whose_error_vanishes_keeps_three_digits_and_percentages_two_decimals():
-    assert figure_error("percent_oversize", 6.7e-14, [0.0, 0.0, 0.0, 0.0])["value"] == 0.0
-    assert figure_error("percent_oversize", 14.163798, [14.163798] * 4)["value"] == 14.2
+    assert figure_error("p50_m", 0.0523456, [0.0523456] * 4, SQRT2)["value"] == 0.0523  # the draw speed's
+    assert figure_error("percent_oversize", 6.7e-14, [0.0] * 4, SQRT2)["value"] == 0.0
+
+
+def test_a_legend_gives_p80_in_mm_with_the_digits_of_its_error():
+    assert p80_text(0.14267, 0.0018) == "P80 142.7 ± 1.8 mm"
+    assert p80_text(1.1451, 0.04) == "P80 1150 ± 40 mm"
+    assert p80_text(0.61234, None) == "P80 612 mm"

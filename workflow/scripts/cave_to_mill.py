@@ -8,7 +8,7 @@ from cavefrag.comminution.breakage import OreBreakage
 from cavefrag.comminution.circuit import build_flowsheet
 from cavefrag.config_checks import SAG_FEED_STAGE
 from cavefrag.hybrid.measured import read_measured_psd
-from cavefrag.hybrid.precision import batch_psd_figures, error_record, rounded, stage_errors
+from cavefrag.hybrid.precision import batch_psd_figures, error_record, p80_text, rounded, stage_errors
 from cavefrag.hybrid.products import CAVE_STAGES
 from cavefrag.logsetup import log_to
 from cavefrag.studies.uncertainty import band_label, read_bands
@@ -41,15 +41,16 @@ if snakemake.input.get("batches"):  # a DEM cave: each window's realisation erro
             )
             for _, part in rows.groupby("batch", sort=False)
         ]
-        errors[w] = stage_errors(figures[w], batch_figures)
+        errors[w] = stage_errors(figures[w], batch_figures, float(grid.upper_m[0] / grid.upper_m[1]))
 summary = {
     "cave_loading": snakemake.params.loading,
     "oversize_m": oversize_m,
     "units": {"p50_m": "m", "p80_m": "m", "percent_below_1mm": "%", "percent_oversize": "% above oversize_m"},
     "digits": (
         "each figure is rounded to its error (first significant digit, two when it starts with 1): the "
-        "realisation error from the window's batches of draw time and the DEM's draw-speed error, in "
-        "quadrature (errors, cavefrag.hybrid.precision); the nominal cave has no error and keeps 3 digits"
+        "realisation error from the window's batches of draw time and the numerical error (DEM draw "
+        "speed, size grid) in quadrature (errors, cavefrag.hybrid.precision); without an error (nominal "
+        "cave, primary) 3 digits"
     ),
     "primary": rounded({"primary": psd.summary_statistics(grid, primary, oversize_m)}, None)["primary"],
     "windows": {w: rounded(figures[w], errors[w] if errors else None) for w in windows},
@@ -60,9 +61,20 @@ summary["sag_feed"] = {"window": last, **summary["windows"][last][stages[-1]]}
 write_json(snakemake.output.summary, summary)
 circuit = stages[stages.index("drawpoint") + 1 :]
 keys = [(windows[0], "primary")] + [(w, "drawpoint") for w in windows] + [(last, stage) for stage in circuit]
-chain = [("primary", psd.passing(primary))]
-chain += [(f"drawpoint {w}", psd.passing(psds[w, "drawpoint"])) for w in windows]
-chain += [(f"{stage.replace('_', ' ')} {last}", psd.passing(psds[last, stage])) for stage in circuit]
+
+
+def label(name: str, w: str, stage: str) -> str:
+    """Legend entry: the stage, and its P80 with the error it has (summary.json)."""
+    error = errors[w][stage]["p80_m"]["error"] if errors else None
+    return f"{name} ({p80_text(figures[w][stage]['p80_m'], error)})"
+
+
+chain = [(f"primary ({p80_text(summary['primary']['p80_m'], None)})", psd.passing(primary))]
+chain += [(label(f"drawpoint {w}", w, "drawpoint"), psd.passing(psds[w, "drawpoint"])) for w in windows]
+chain += [
+    (label(f"{stage.replace('_', ' ')} {last}", last, stage), psd.passing(psds[last, stage]))
+    for stage in circuit
+]
 bands = None
 if snakemake.input.get("bands"):
     sampled = read_bands(snakemake.input.bands, grid.upper_m)
