@@ -20,11 +20,14 @@ import math
 from collections.abc import Mapping, Sequence
 
 import numpy as np
+import pandas as pd
 from numpy.typing import NDArray
 
 from cavefrag.comminution.circuit import run_flowsheet
 from cavefrag.comminution.devices import Device
 from cavefrag.comminution.psd import SQRT2, SizeGrid, summary_statistics
+from cavefrag.config_checks import SAG_FEED_STAGE
+from cavefrag.hybrid.products import CAVE_STAGES
 from cavefrag.hybrid.windows import Window
 
 BATCHES = 4
@@ -141,6 +144,28 @@ def stage_errors(
         }
         for stage, values in figures.items()
     }
+
+
+def window_errors(
+    grid: SizeGrid,
+    batches: pd.DataFrame,
+    figures: Mapping[str, Mapping[str, float]],
+    devices: Sequence[Device],
+    oversize_m: float,
+) -> dict[str, dict[str, dict[str, float]]]:
+    """:func:`stage_errors` of one window from its rows of ``cave/batch_drawpoint_psds.csv`` (columns
+    batch, stage, retained per size class) and its figures ``{stage: {figure: value}}``."""
+    batch_figures = [
+        batch_psd_figures(
+            grid,
+            {stage: part[part.stage == stage].retained.to_numpy(float) for stage in CAVE_STAGES},
+            devices,
+            oversize_m,
+            SAG_FEED_STAGE,
+        )
+        for _, part in batches.groupby("batch", sort=False)
+    ]
+    return stage_errors(figures, batch_figures, float(grid.upper_m[0] / grid.upper_m[1]))
 
 
 def batch_psd_figures(

@@ -6,10 +6,8 @@ from cavefrag.cave_plots import Bands, cave_to_mill_dem_chart
 from cavefrag.comminution import psd
 from cavefrag.comminution.breakage import OreBreakage
 from cavefrag.comminution.circuit import build_flowsheet
-from cavefrag.config_checks import SAG_FEED_STAGE
 from cavefrag.hybrid.measured import read_measured_psd
-from cavefrag.hybrid.precision import batch_psd_figures, error_record, p80_text, rounded, stage_errors
-from cavefrag.hybrid.products import CAVE_STAGES
+from cavefrag.hybrid.precision import error_record, p80_text, rounded, window_errors
 from cavefrag.logsetup import log_to
 from cavefrag.studies.uncertainty import band_label, read_bands
 from cavefrag.tables import read_psd_csv, write_json
@@ -27,21 +25,10 @@ figures = {
 errors = None
 if snakemake.input.get("batches"):  # a DEM cave: each window's realisation error from its batches
     devices = build_flowsheet(snakemake.params.devices, OreBreakage.from_config(snakemake.params.ore))
-    batch_table = pd.read_csv(snakemake.input.batches)
-    errors = {}
-    for w in windows:
-        rows = batch_table[batch_table.window == w]
-        batch_figures = [
-            batch_psd_figures(
-                grid,
-                {stage: part[part.stage == stage].retained.to_numpy(float) for stage in CAVE_STAGES},
-                devices,
-                oversize_m,
-                SAG_FEED_STAGE,
-            )
-            for _, part in rows.groupby("batch", sort=False)
-        ]
-        errors[w] = stage_errors(figures[w], batch_figures, float(grid.upper_m[0] / grid.upper_m[1]))
+    batches = pd.read_csv(snakemake.input.batches)
+    errors = {
+        w: window_errors(grid, batches[batches.window == w], figures[w], devices, oversize_m) for w in windows
+    }
 summary = {
     "cave_loading": snakemake.params.loading,
     "oversize_m": oversize_m,
