@@ -1,12 +1,14 @@
 """Is the window-to-window trend real? The default mine over several DEM fills and a slower draw.
 
-    .venv/bin/python benchmarks/bench_cave_fills.py run      # the Snakemake runs (about 10 min each)
+    .venv/bin/python benchmarks/bench_cave_fills.py run [--slow-draw]   # Snakemake runs, ~10 min each
     .venv/bin/python benchmarks/bench_cave_fills.py report
 
 Fills: the default mine (``config/config.yaml``) and the same mine with other fill seeds
 (``benchmarks/configs/default_seed2.yaml``, ``default_seed3.yaml``): each is a new settle, warm-up and
 draw, one realisation of the same cave. Draw speed: ``benchmarks/configs/default_event1600.yaml``
-(``cave.draw.event_steps`` 1600 against the default 800, the fill of the default seed).
+(``cave.draw.event_steps`` 1600 against the default 800, the fill of the default seed) when it has
+been run (``run --slow-draw``); otherwise the draw-speed error of the speed-accuracy study
+(:data:`cavefrag.hybrid.precision.DRAW_SPEED_ERROR`, per window, √2 × that for a difference).
 
 ``report`` reads each run's window PSDs (``results/<mine>/psd``) and gives, per figure (drawpoint P50,
 P80, % < 1 mm; SAG-feed P80, % < 1 mm), each window's mean over the fills with the standard deviation
@@ -30,6 +32,7 @@ import pandas as pd
 from cavefrag.comminution import psd
 from cavefrag.config import load_config
 from cavefrag.config_checks import SAG_FEED_STAGE
+from cavefrag.hybrid.precision import DRAW_SPEED_ERROR, RELATIVE_FIGURES
 from cavefrag.hybrid.windows import reporting_windows
 from cavefrag.tables import read_psd_csv
 
@@ -68,8 +71,8 @@ def figures_of(config: str) -> tuple[dict, dict]:
     return out, summary["errors"]
 
 
-def run() -> None:
-    for config in (*FILLS, SLOW_DRAW):
+def run(slow_draw: bool) -> None:
+    for config in (*FILLS, SLOW_DRAW) if slow_draw else FILLS:
         cfg = load_config(REPO / config)
         target = f"results/{cfg['mine']['name']}/summary.json"
         print(f"snakemake {target} --configfile {config}", flush=True)
@@ -82,7 +85,8 @@ def run() -> None:
 
 def report() -> None:
     fills = [figures_of(c) for c in FILLS]
-    slow, _ = figures_of(SLOW_DRAW)
+    slow_summary = REPO / "results" / load_config(REPO / SLOW_DRAW)["mine"]["name"] / "summary.json"
+    slow = figures_of(SLOW_DRAW)[0] if slow_summary.exists() else None
     windows = sorted({w for w, _, _ in fills[0][0]})
     first, last = windows[0], windows[-1]
     rows = []
@@ -91,7 +95,11 @@ def report() -> None:
         own = np.array([[f[1][w][stage][name]["realisation_error"] for w in windows] for f in fills])
         trend = values[:, -1] - values[:, 0]
         trend_se = trend.std(ddof=1) / math.sqrt(len(fills))
-        speed = abs((slow[last, stage, name] - slow[first, stage, name]) - trend[0])
+        if slow is not None:
+            speed = abs((slow[last, stage, name] - slow[first, stage, name]) - trend[0])
+        else:  # the speed-accuracy study's per-window error, for a difference of two windows
+            scale = abs(values[0, 0]) if name in RELATIVE_FIGURES else 1.0
+            speed = math.sqrt(2.0) * DRAW_SPEED_ERROR[name] * scale
         error = math.hypot(trend_se, speed)
         rows.append(
             {
@@ -113,11 +121,16 @@ def report() -> None:
     RESULTS.mkdir(parents=True, exist_ok=True)
     table.to_csv(RESULTS / "cave_fills.csv", index=False)
     lines = [
-        f"# Window-to-window trend over {len(fills)} DEM fills and a slower draw (default mine)",
+        f"# Window-to-window trend over {len(fills)} DEM fills and the draw-speed error (default mine)",
         "",
         "`.venv/bin/python benchmarks/bench_cave_fills.py run` then `report`. Fills: "
         + ", ".join(f"`{c}`" for c in FILLS)
-        + f"; draw speed: `{SLOW_DRAW}` (event_steps 1600 against 800, the first fill's seed).",
+        + (
+            f"; draw speed: `{SLOW_DRAW}` (event_steps 1600 against 800, the first fill's seed)."
+            if slow is not None
+            else "; draw speed: the speed-accuracy study's error at event_steps 800 against 1600 "
+            "(docs/speed_accuracy.md), √2 × the per-window error for a difference."
+        ),
         "",
         f"| figure | mean {first} | mean {last} | sd between fills {first} / {last} | batch-means error "
         f"{first} / {last} | trend {last} − {first} | its error (fills, draw speed) | > 2 × error |",
@@ -140,8 +153,9 @@ def report() -> None:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("mode", choices=("run", "report"))
+    parser.add_argument("--slow-draw", action="store_true", help="also run the event_steps 1600 draw")
     args = parser.parse_args()
-    run() if args.mode == "run" else report()
+    run(args.slow_draw) if args.mode == "run" else report()
 
 
 if __name__ == "__main__":

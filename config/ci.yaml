@@ -3,7 +3,7 @@
 # merge key by key, lists are replaced whole), in Snakemake and in cavefrag.config.load_config:
 #   snakemake --cores 2 --configfile config/ci.yaml
 # Only these keys differ from config/config.yaml: a coarser size grid, a small shear cell, and a
-# one-drawpoint sector with a 60 m column drawn for 2 months.
+# one-drawpoint sector with a 60 m column drawn for 2 months (after the one-column warm-up, 3.1 months).
 base: config.yaml
 
 mine:
