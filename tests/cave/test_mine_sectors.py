@@ -27,7 +27,8 @@ STUDY_SECTOR_R125 = {"drawpoints_x": 1, "drawpoints_y": 1, "element_radius_m": 1
 def short_copy(mine: str, sector: dict) -> dict:
     cfg = load_config(REPO / mine)
     cfg["cave"]["sector"].update(sector)
-    cfg["cave"]["dem"].update(settle_s=20.0, ranks=2)
+    # one drawpoint cell: 30 s of settle (20 s left the base force drifting 3.9 % on the default cell)
+    cfg["cave"]["dem"].update(settle_s=30.0, ranks=2)
     cfg["cave"]["draw"]["warm_up_columns"] = 0.0  # a short draw: the sector's flow, not a mature cave
     cfg["mine"]["report_months"] = [0.05]
     return cfg
