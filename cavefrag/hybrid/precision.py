@@ -119,7 +119,7 @@ def honest_round(value: float, error: float) -> float:
     unchanged when the error is 0 or not finite."""
     if not math.isfinite(value) or not math.isfinite(error) or error <= 0.0:
         return value
-    return round(value, _decimals(error))
+    return round(value, _decimals(error)) + 0.0  # + 0.0: no "-0.0" from a round-off below zero
 
 
 def _decimals(error: float) -> int:

@@ -95,3 +95,7 @@ def test_a_legend_gives_p80_in_mm_with_the_digits_of_its_error():
     assert p80_text(0.14267, 0.0018) == "P80 142.7 ± 1.8 mm"
     assert p80_text(1.1451, 0.04) == "P80 1150 ± 40 mm"
     assert p80_text(0.61234, None) == "P80 612 mm"
+
+
+def test_a_round_off_below_zero_is_printed_as_zero():
+    assert str(honest_round(-1.0e-15, 0.4)) == "0.0"
