@@ -37,7 +37,11 @@ ore:                  # JK drop-weight parameters (illustrative, A*b = 30: hard)
 cave:
   air_gap_m: 40.0
   air_gap_table: {months: [0.0, 12.0], height_m: [40.0, 60.0]}   # the air gap grows as the cave back outruns the draw
-  sector: {drawpoints_x: 1, drawpoints_y: 1, column_height_m: 300.0}
+  # The 2 x 2 cell without a warm-up, as verified on 2026-12-21 (12 months, no element lost): on one
+  # cell with the one-column warm-up an element fell through the floor mesh at DEM month 21 of 27.9
+  # (LIGGGHTS "Lost atoms", 2026-12-22), not yet resolved; see README "Other mines".
+  sector: {drawpoints_x: 2, drawpoints_y: 2, column_height_m: 300.0}
+  draw: {warm_up_columns: 0.0}
   dem: {settle_s: 80.0}
   nominal:            # only for `loading: nominal` (a quick look without the DEM)
     normal_stress_pa: 2.5e+6
