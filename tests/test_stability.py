@@ -42,6 +42,7 @@ from cavefrag.config_checks import size_class_count
 from cavefrag.hybrid.backanalysis import fit_xi
 from cavefrag.liggghts.timestep import check_timestep
 from cavefrag.shear_cell import attrition, lab
+from cavefrag.shear_cell.breakage_calibration import LabMaterial
 from cavefrag.shear_cell.study import StudyRun, fit_table, xi_b_summary
 from tests.conftest import example_t_family
 from tests.hybrid.test_backanalysis import GRID as XI_GRID
@@ -130,12 +131,13 @@ def test_the_fits_table_carries_the_flag_and_omega_hat_uses_only_ok_fits():
     fits, _ = fit_table(runs, plan, "kn_r2")
     assert fits.fit_flag.tolist() == ["no_decay", "ok", "not_exponential"]
     lab_strain, lab_fraction = lab.read_lab_data(lab.reference_lab_data_path())
-    summary = xi_b_summary(fits, runs, lab_strain, lab_fraction, 24.8e3)
+    material = LabMaterial(ORE, 4.0e-3, 2.8e-3, "assumed")
+    summary = xi_b_summary(fits, runs, lab_strain, lab_fraction, 24.8e3, material)
     assert summary["study_xi"]["omega_hat"] == fits.omega_hat[1]  # the ξ = 1e-13 fit is left out
     assert summary["study_xi"]["omega_hat_from_xi"] == [1e-3]
     assert summary["study_xi"]["fit_flag"] == {"1e-13": "no_decay", "0.001": "ok", "1": "not_exponential"}
     with pytest.raises(ValueError, match=r"no fit with ξ < 1 is flagged 'ok' \(ξ = 1e-13: no_decay\)"):
-        xi_b_summary(fits.drop(index=[1, 2]), runs, lab_strain, lab_fraction, 24.8e3)
+        xi_b_summary(fits.drop(index=[1, 2]), runs, lab_strain, lab_fraction, 24.8e3, material)
 
 
 # -- 3. t10 at saturation and at zero energy ---------------------------------------------------------
