@@ -488,9 +488,10 @@ def test_xi_from_the_shear_cell_feeds_the_uncertainty_study(ci_root):
     assert done.returncode == 0 and {"attrition_fits", "uncertainty"} <= jobs, done.stderr[-2000:]
     assert not DEM_RULES & jobs and "xi_backanalysis" not in jobs, jobs
     summary = json.loads((ci_root / target).read_text())
-    study = json.loads((ci_root / "results" / "ci_xi_u" / "shear_cell" / "xi_b.json").read_text())["study_xi"]
+    xi_b = json.loads((ci_root / "results" / "ci_xi_u" / "shear_cell" / "xi_b.json").read_text())
+    cave_xi = xi_b["breakage_calibration"]  # the cave's ξ_B, not law 3's (study_xi)
     (xi,) = [item for item in summary["inputs"] if item["key"] == "cave.shear_efficiency_xi"]
-    assert xi["distribution"] == f"normal(mean {study['xi_b']:g}, sd {study['xi_b_se']:g})"
+    assert xi["distribution"] == f"normal(mean {cave_xi['xi_b']:g}, sd {cave_xi['xi_b_se']:g})"
 
 
 def test_a_run_interrupted_during_the_cave_draw_resumes_to_identical_outputs(ci_root, tmp_path):
