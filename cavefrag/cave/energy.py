@@ -39,6 +39,7 @@ from cavefrag.cave.energy_dumps import (
     WALL_COLUMNS,
     energy_columns,
 )
+from cavefrag.cave.overlaps import OverlapMaximum, pair_overlap_ratio, wall_overlap_ratio
 from cavefrag.cave.setup import CaveSetup
 from cavefrag.constants import STANDARD_GRAVITY_M_S2
 from cavefrag.liggghts.dissipation import LinearContact, half_step_velocities, pair_rates, wall_rates
@@ -105,6 +106,7 @@ class EnergyMeter:
     _pending_insert: _Frame | None = None
     _totals: dict[str, float] = field(default_factory=dict)
     _layers: pd.DataFrame | None = None
+    overlaps: OverlapMaximum = field(default_factory=OverlapMaximum)
 
     def __post_init__(self) -> None:
         if self.every_steps < 1 or self.event_steps % self.every_steps:
@@ -158,6 +160,8 @@ class EnergyMeter:
         keep = np.ones(ids.size, dtype=bool) if drop is None else ~np.isin(ids, drop)
         pair_keep, wall_keep = keep[i] & keep[j], keep[k]
         i, j, pairs, k, walls = i[pair_keep], j[pair_keep], pairs[pair_keep], k[wall_keep], walls[wall_keep]
+        self.overlaps.add(step, pair_overlap_ratio(pairs[:, 6], radius[i], radius[j]),
+                          wall_overlap_ratio(walls[:, 12], radius[k]))  # fmt: skip
         vh, wh = half_step_velocities(v, w, f, t, mass, radius, self.law.timestep_s)
         pr = pair_rates(self.law, i, j, pairs[:, 3:6], pairs[:, 6], x, v, vh, w, wh, radius, mass,
                         self.periodic_lengths_m)  # fmt: skip
@@ -291,6 +295,7 @@ class EnergyMeter:
         t["measured_dissipation_j"] = measured
         t["closure"] = measured / t["dissipated_j"] if t["dissipated_j"] > 0 else math.nan
         t["frames"] = self.frames
+        t.update(self.overlaps.summary())
         t["energy_every_steps"] = self.every_steps
         t["processing_s"] = time.perf_counter() - started
         return t

@@ -37,12 +37,13 @@ ore:                  # JK drop-weight parameters (illustrative, A*b = 30: hard)
 cave:
   air_gap_m: 40.0
   air_gap_table: {months: [0.0, 12.0], height_m: [40.0, 60.0]}   # the air gap grows as the cave back outruns the draw
-  # The 2 x 2 cell without a warm-up, as verified on 2026-12-21 (12 months, no element lost): on one
-  # cell with the one-column warm-up an element fell through the floor mesh at DEM month 21 of 27.9
-  # (LIGGGHTS "Lost atoms", 2026-12-22), not yet resolved; see README "Other mines".
-  sector: {drawpoints_x: 2, drawpoints_y: 2, column_height_m: 300.0}
-  draw: {warm_up_columns: 0.0}
-  dem: {settle_s: 80.0}
+  sector: {drawpoints_x: 1, drawpoints_y: 1, column_height_m: 300.0}
+  # K_n four times the schema's 2e8 N/m: at 2e8 this column's ~5 MPa pressed elements up to 0.81 of
+  # their radius into the floor mesh and 0.74 into each other, and a pinch shot one through the apex
+  # pillar ("Lost atoms" at DEM month 21, 2026-12-22; cavefrag/cave/overlaps.py). Overlaps scale as
+  # 1/K_n; event_steps doubles with sqrt(K_n) so the draw keeps its speed in DEM time.
+  draw: {event_steps: 1600}
+  dem: {settle_s: 80.0, kn_n_per_m: 8.0e+8}
   nominal:            # only for `loading: nominal` (a quick look without the DEM)
     normal_stress_pa: 2.5e+6
     shear_strain: 3.0
