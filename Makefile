@@ -6,6 +6,8 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.cavefrag-installed
 CORES ?= all
+# test workers (pytest-xdist): whole test files go to one worker, so a file's fixtures run once
+TEST_WORKERS ?= auto
 # a mine file (or an overlay with base:), or files merged in order: make run CONFIG="a.yaml b.yaml"
 CONFIG ?= config/config.yaml
 REPORT ?= results/report.html
@@ -19,7 +21,7 @@ run: setup
 	$(BIN)/snakemake --cores $(CORES) --configfile $(CONFIG)
 
 test: setup
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) --dist loadfile
 
 lint: setup
 	$(BIN)/ruff check .

@@ -497,14 +497,16 @@ def test_xi_from_the_shear_cell_feeds_the_uncertainty_study(ci_root):
 def test_a_run_interrupted_during_the_cave_draw_resumes_to_identical_outputs(ci_root, tmp_path):
     """Ctrl-C (SIGINT to the whole process group, as a terminal sends it) while LIGGGHTS draws the
     sector, then the same command again: it finishes, and every PSD and element table is byte for
-    byte the one of the uninterrupted run."""
+    byte the one of the uninterrupted run. (The cave stage only: what follows it is a pure function
+    of its tables, checked for determinism by every other workflow test.)"""
     import filecmp
     import os
     import signal
     import time
 
     root = repo_copy(tmp_path / "repo")
-    command = [*SNAKEMAKE, "--cores", "2", "--configfile", CI]
+    target = "results/ci/cave/drawn_elements.csv"
+    command = [*SNAKEMAKE, target, "--cores", "2", "--configfile", CI]
     process = subprocess.Popen(command, cwd=root, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                                text=True, start_new_session=True)  # fmt: skip
     deadline = time.monotonic() + 600
@@ -517,17 +519,13 @@ def test_a_run_interrupted_during_the_cave_draw_resumes_to_identical_outputs(ci_
     interrupted, _ = process.communicate(timeout=300)
     assert process.returncode != 0, interrupted[-2000:]
     assert not list((root / "results" / "cave").glob("settle_*/draw_*/draw.json")), "a cut draw was kept"
-    resumed = snakemake(root, "--cores", "2")
+    resumed = snakemake(root, target, "--cores", "2")
     assert resumed.returncode == 0, resumed.stderr[-3000:]
     compared = [
-        path.relative_to(ci_root)
-        for pattern in (
-            "results/ci/psd/*.csv",
-            "results/ci/cave/*.csv",
-            "results/cave/settle_*/draw_*/histories_*/*.csv",
-        )
-        for path in sorted(ci_root.glob(pattern))
+        path.relative_to(root)
+        for pattern in ("results/ci/cave/*.csv", "results/cave/settle_*/draw_*/histories_*/*.csv")
+        for path in sorted(root.glob(pattern))
     ]
-    assert len(compared) > 20
+    assert {p.name for p in compared} >= {"drawn_elements.csv", "drawpoint_psds.csv", "draw_log.csv"}
     different = [str(rel) for rel in compared if not filecmp.cmp(ci_root / rel, root / rel, shallow=False)]
     assert not different

@@ -37,10 +37,10 @@ def test_wall_ratio_and_the_running_maximum_keep_the_step_of_the_deepest_wall_co
 
 
 def test_a_wall_overlap_past_the_limit_is_reported_with_the_remedy() -> None:
-    """deep_strong at K_n = 2e8 N/m: an element 1.32 m into the floor mesh (radius 1.72 m) before one
-    fell through (2026-12-22)."""
+    """deep_strong at K_n = 2e8 N/m: elements 0.81 of their radius into the floor mesh and 0.74 into
+    each other before one fell through (2026-12-22)."""
     worst = OverlapMaximum()
-    worst.add(100000, 0.59, 1.317 / 1.72)
+    worst.add(106700, 0.744, 0.812)
     assert worst.wall > OVERLAP_RATIO_WARNING
     text = worst.warning()
-    assert text is not None and "0.77 of its radius" in text and "cave.dem.kn_n_per_m" in text
+    assert text is not None and "0.81 of its radius" in text and "cave.dem.kn_n_per_m" in text
