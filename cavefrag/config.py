@@ -223,6 +223,7 @@ def check_semantics(cfg: Mapping[str, Any]) -> None:
     _built("cave.sector", config_checks.check_cave_sector, cfg)
     _built("shear_cell", config_checks.check_shear_cell, cfg)
     _built("measured.drawpoint", config_checks.check_measured_windows, cfg)
+    _built("measured.xi_bounds", config_checks.check_xi_bounds, cfg["measured"])
     _built("circuit.devices", config_checks.check_device_names, cfg["circuit"]["devices"])
     _built("circuit.devices", build_flowsheet, cfg["circuit"]["devices"], ore)
     _built("attrition", config_checks.check_input_files, cfg)

@@ -266,6 +266,15 @@ def check_measured_windows(config: Mapping[str, Any]) -> None:
             )
 
 
+def check_xi_bounds(measured: Mapping[str, Any]) -> None:
+    """``measured.xi_bounds`` = [low, high] with low < high (the back-analysis searches between)."""
+    low, high = measured["xi_bounds"]
+    if not low < high:
+        raise ValueError(
+            f"config key 'measured.xi_bounds' = {[low, high]!r}: must be [low, high] with low < high"
+        )
+
+
 def _lab_data(path: Path) -> object:
     from cavefrag.shear_cell.lab import read_lab_data  # pandas and scipy only when a file is named
 

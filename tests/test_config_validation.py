@@ -446,3 +446,18 @@ def test_elements_too_large_for_the_spacing_are_reported_under_the_element_radiu
     message = rejected(base, "cave.sector.element_radius_m", 2.5)
     assert message.startswith("config key 'cave.sector.element_radius_m' = 2.5: the DEM opening must be")
     assert "(17.2 m, for the opening_m of 4.5 m)" in message and "spacing of 15 m" in message
+
+
+@pytest.mark.parametrize("bounds", [[0.5, 0.01], [0.05, 0.05]], ids=["reversed", "equal"])
+def test_reversed_or_equal_xi_bounds_are_rejected(base, bounds):
+    message = rejected(base, "measured.xi_bounds", bounds)
+    assert message == f"config key 'measured.xi_bounds' = {bounds!r}: must be [low, high] with low < high"
+
+
+def test_a_measured_file_in_millimetres_under_size_m_is_rejected_with_the_hint(base, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    Path("dp.csv").write_text("size_m,passing\n2000,0.95\n500,0.6\n100,0.2\n", encoding="utf-8")
+    message = rejected(base, "measured.drawpoint", {"00-06mo": "dp.csv"})
+    assert message.startswith("config key 'measured.drawpoint.00-06mo' = 'dp.csv': dp.csv: row 1 (line 2): ")
+    assert "size_m = 2000.0: 2000.0 is greater than the maximum of 20" in message
+    assert "name the column size_mm" in message

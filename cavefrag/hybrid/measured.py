@@ -1,12 +1,16 @@
-"""Measured drawpoint PSDs: the ``size_m, passing`` CSV used to back-analyse ξ (paper §4.1).
+"""Measured drawpoint PSDs: the sieving CSV used to back-analyse ξ (paper §4.1).
 
 Format (``workflow/schemas/measured_psd.schema.yaml`` describes one row and lists the table rules):
-optional leading ``#`` comment lines, a header naming ``size_m`` (sieve aperture, m, > 0) and
-``passing`` (cumulative mass fraction finer, 0–1), then at least 3 rows. Sizes strictly monotone
-either way (normalised here to decreasing, like :class:`cavefrag.comminution.psd.SizeGrid`);
-passing non-increasing as the size decreases. A comment starting with ``SYNTHETIC`` marks data made
-by a program (:func:`cavefrag.hybrid.backanalysis.synthetic_measured`), never to be reported as
-measured. Every error is a ``ValueError`` naming the file, the row (and line) and the value.
+optional leading ``#`` comment lines, a header naming one size column — ``size_m`` (sieve aperture,
+m) or ``size_mm`` (mm) — and one passing column — ``passing`` (cumulative mass fraction finer, 0–1)
+or ``passing_pct`` (%) —, then at least 3 rows. The column names declare the units (the schema's
+``x-file-columns``); the values are converted to SI (m, fraction) on reading, and a size above 20 m or
+a passing above 1 is refused with the hint of the other unit. Sizes strictly monotone either way
+(normalised here to decreasing, like :class:`cavefrag.comminution.psd.SizeGrid`); passing
+non-increasing as the size decreases. A comment starting with ``SYNTHETIC`` marks data made by a
+program (:func:`cavefrag.hybrid.backanalysis.synthetic_measured`), never to be reported as measured.
+Every error is a ``ValueError`` naming the file, the row (and line), the column and the value as
+written.
 """
 
 from __future__ import annotations
@@ -37,6 +41,36 @@ SYNTHETIC_MARK = "SYNTHETIC"
 def load_measured_schema() -> dict[str, Any]:
     """The JSON Schema of one measured-PSD row, as a dict."""
     return yaml.safe_load(repository_file(MEASURED_SCHEMA_PATH).read_text(encoding="utf-8"))
+
+
+@dataclass(frozen=True)
+class FileColumn:
+    """A column name a measured file may use: the SI quantity it gives and its unit (SI = value /
+    ``per_si``)."""
+
+    name: str
+    quantity: str
+    per_si: float
+    unit: str
+
+
+@cache
+def file_columns() -> dict[str, FileColumn]:
+    """The column names a file may use (the schema's ``x-file-columns``), by name."""
+    return {
+        name: FileColumn(name, spec["quantity"], float(spec["per_si"]), spec["unit"])
+        for name, spec in load_measured_schema()["x-file-columns"].items()
+    }
+
+
+SI_COLUMNS = (FileColumn("size_m", "size_m", 1.0, "m"), FileColumn("passing", "passing", 1.0, "fraction"))
+"""The SI columns (what :func:`write_measured_psd` writes and the table checks use by default)."""
+
+UNIT_HINTS = {"size_m": "sizes in millimetres? name the column size_mm",
+              "passing": "passing in percent? name the column passing_pct"}  # fmt: skip
+"""What to say when an SI column's value is beyond its range (a file in other units)."""
+SI_TEXT = {"size_m": "m", "passing": "as a fraction"}
+"""How a converted value is shown beside the value as written."""
 
 
 def is_synthetic(comments: Sequence[str]) -> bool:
@@ -77,47 +111,62 @@ def _row(i: int, lines: Sequence[int] | None) -> str:
 
 
 def check_table(
-    sizes_m: ArrayLike, passing: ArrayLike, where: str, lines: Sequence[int] | None = None
+    sizes_m: ArrayLike,
+    passing: ArrayLike,
+    where: str,
+    lines: Sequence[int] | None = None,
+    columns: tuple[FileColumn, FileColumn] = SI_COLUMNS,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """The table rules; return read-only ``(sizes, passing)`` with sizes decreasing.
+    """The table rules on SI values (m, fraction); return read-only ``(sizes, passing)`` with sizes
+    decreasing.
 
-    ``lines[i]`` is the file line of row ``i`` (for messages); rows are numbered from 1.
+    ``lines[i]`` is the file line of row ``i`` (for messages); rows are numbered from 1. ``columns``
+    are the file's size and passing columns: messages name them, with the values as written.
     """
     sizes = np.array(sizes_m, dtype=float)
     cum = np.array(passing, dtype=float)
+    size_col, pass_col = columns
     if sizes.ndim != 1 or sizes.shape != cum.shape:
         raise ValueError(
-            f"{where}: size_m and passing must be 1-D of equal length, got {sizes.shape}, {cum.shape}"
+            f"{where}: {size_col.name} and {pass_col.name} must be 1-D of equal length, got "
+            f"{sizes.shape}, {cum.shape}"
         )
     if sizes.size < MIN_ROWS:
         raise ValueError(f"{where}: {sizes.size} data rows, need at least {MIN_ROWS}")
     sz, cp = sizes.tolist(), cum.tolist()  # Python floats: plain reprs in messages
-    for name, values in (("size_m", sz), ("passing", cp)):
+    for column, values in ((size_col, sz), (pass_col, cp)):
         for i, v in enumerate(values):
             if not math.isfinite(v):
-                raise ValueError(f"{where}: {_row(i, lines)}: {name} = {v!r} is not a finite number")
+                raise ValueError(f"{where}: {_row(i, lines)}: {column.name} = {v!r} is not a finite number")
     for i in range(len(sz)):
-        _check_row({"size_m": sz[i], "passing": cp[i]}, where, _row(i, lines))
+        _check_row({"size_m": sz[i], "passing": cp[i]}, where, _row(i, lines), columns)
+
+    def size(i: int) -> str:
+        return f"{size_col.name} = {_as_written(sz[i], size_col)!r}"
+
+    def size_value(i: int) -> float:
+        return _as_written(sz[i], size_col)
+
     first: dict[float, int] = {}
     for i, v in enumerate(sz):
         if v in first:
-            raise ValueError(
-                f"{where}: {_row(i, lines)}: duplicate size_m = {v!r} (also {_row(first[v], lines)})"
-            )
+            raise ValueError(f"{where}: {_row(i, lines)}: duplicate {size(i)} (also {_row(first[v], lines)})")
         first[v] = i
     sign = -1.0 if sz[1] < sz[0] else 1.0
     for i in range(2, len(sz)):
         if sign * (sz[i] - sz[i - 1]) <= 0.0:
             raise ValueError(
-                f"{where}: {_row(i, lines)}: size_m = {sz[i]!r} breaks the {_order(sign)} order "
-                f"of the sizes (previous row {sz[i - 1]!r}); sizes must be strictly monotone"
+                f"{where}: {_row(i, lines)}: {size(i)} breaks the {_order(sign)} order "
+                f"of the sizes (previous row {size_value(i - 1)!r}); sizes must be strictly monotone"
             )
     for i in range(1, len(sz)):
         if sign * (cp[i] - cp[i - 1]) < 0.0:
             fine, coarse = (i, i - 1) if sign < 0 else (i - 1, i)
+            pc = pass_col.name
             raise ValueError(
-                f"{where}: {_row(i, lines)}: passing = {cp[i]!r}: passing {cp[fine]!r} at size_m = "
-                f"{sz[fine]!r} exceeds passing {cp[coarse]!r} at the larger size_m = {sz[coarse]!r}; "
+                f"{where}: {_row(i, lines)}: {pc} = {_as_written(cp[i], pass_col)!r}: {pc} "
+                f"{_as_written(cp[fine], pass_col)!r} at {size(fine)} exceeds {pc} "
+                f"{_as_written(cp[coarse], pass_col)!r} at the larger {size(coarse)}; "
                 "cumulative passing must not increase as the size decreases"
             )
     if sign > 0:
@@ -125,6 +174,11 @@ def check_table(
     sizes.setflags(write=False)
     cum.setflags(write=False)
     return sizes, cum
+
+
+def _as_written(si_value: float, column: FileColumn) -> float:
+    """An SI value in the file's unit (for messages; the round trip of ``value / per_si``)."""
+    return si_value * column.per_si if column.per_si != 1.0 else si_value
 
 
 def _order(sign: float) -> str:
@@ -137,12 +191,21 @@ def _row_validator() -> Any:
     return jsonschema.validators.validator_for(schema)(schema)
 
 
-def _check_row(row: dict[str, Any], where: str, label: str) -> None:
+def _check_row(
+    row: dict[str, Any], where: str, label: str, columns: tuple[FileColumn, FileColumn] = SI_COLUMNS
+) -> None:
     error = jsonschema.exceptions.best_match(_row_validator().iter_errors(row))
     if error is not None:
-        column = ".".join(str(p) for p in error.absolute_path) or "<row>"
-        value = row.get(column, row)
-        raise ValueError(f"{where}: {label}: {column} = {value!r}: {error.message}")
+        quantity = ".".join(str(p) for p in error.absolute_path) or "<row>"
+        column = next((c for c in columns if c.quantity == quantity), None)
+        if column is None:
+            raise ValueError(f"{where}: {label}: {quantity} = {row!r}: {error.message}")
+        value = row[quantity]
+        written = f"{column.name} = {_as_written(value, column)!r}"
+        if column.per_si != 1.0:
+            written += f" ({value!r} {SI_TEXT[quantity]})"
+        hint = f" ({UNIT_HINTS[quantity]})" if column.per_si == 1.0 and error.validator == "maximum" else ""
+        raise ValueError(f"{where}: {label}: {written}: {error.message}{hint}")
 
 
 def _split(line: str) -> list[str]:
@@ -154,7 +217,7 @@ def read_measured_psd(path: str | Path) -> MeasuredPSD:
     path = Path(path)
     text = read_utf8(path, "measured PSD")
     if not text.strip():
-        raise ValueError(f"{path}: the file is empty; expected a header 'size_m,passing' and rows")
+        raise ValueError(f"{path}: the file is empty; expected a header {_EXPECTED} and rows")
     comments: list[str] = []
     header: list[str] | None = None
     values: dict[str, list[float]] = {}
@@ -188,25 +251,40 @@ def read_measured_psd(path: str | Path) -> MeasuredPSD:
                 ) from None
         lines.append(number)
     if header is None:
-        raise ValueError(f"{path}: only comment lines; expected a header 'size_m,passing' and rows")
-    sizes, passing = check_table(values["size_m"], values["passing"], str(path), lines)
+        raise ValueError(f"{path}: only comment lines; expected a header {_EXPECTED} and rows")
+    known = file_columns()
+    size_col, pass_col = (
+        next(known[c] for c in header if known[c].quantity == q) for q in ("size_m", "passing")
+    )
+    sizes, passing = (
+        np.asarray(values[c.name], dtype=float) / c.per_si if c.per_si != 1.0 else values[c.name]
+        for c in (size_col, pass_col)
+    )
+    sizes, passing = check_table(sizes, passing, str(path), lines, (size_col, pass_col))
     return MeasuredPSD(sizes, passing, path, tuple(comments))
 
 
+_EXPECTED = "naming a size column (size_m or size_mm) and a passing column (passing or passing_pct)"
+
+
 def _check_header(fields: list[str], path: Path, number: int) -> list[str]:
-    schema = load_measured_schema()
-    allowed, required = list(schema["properties"]), list(schema["required"])
-    missing = [c for c in required if c not in fields]
-    unknown = [c for c in fields if c not in allowed]
+    known = file_columns()
+    by_quantity = {
+        q: [c for c in fields if c in known and known[c].quantity == q] for q in ("size_m", "passing")
+    }
+    missing = [q for q, named in by_quantity.items() if not named]
+    unknown = [c for c in fields if c not in known]
     repeated = sorted({c for c in fields if fields.count(c) > 1})
+    mixed = [f"{' and '.join(named)}" for named in by_quantity.values() if len(set(named)) > 1]
     for problem, names in (
         ("missing column(s)", missing),
         ("unknown column(s)", unknown),
         ("repeated column(s)", repeated),
+        ("one quantity in two units", mixed),
     ):
         if names:
             raise ValueError(
-                f"{path}: line {number}: header {fields}: {problem} {names}; expected {required}"
+                f"{path}: line {number}: header {fields}: {problem} {names}; expected a header {_EXPECTED}"
             )
     return fields
 
@@ -231,8 +309,10 @@ __all__ = [
     "MEASURED_SCHEMA_PATH",
     "MIN_ROWS",
     "SYNTHETIC_MARK",
+    "FileColumn",
     "MeasuredPSD",
     "check_table",
+    "file_columns",
     "is_synthetic",
     "load_measured_schema",
     "read_measured_psd",

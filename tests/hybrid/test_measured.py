@@ -185,3 +185,90 @@ def test_missing_file_and_non_utf8(tmp_path):
     path.write_bytes(b"# caf\xe9\n" + GOOD.encode())
     with pytest.raises(ValueError, match=r"latin\.csv: not UTF-8 at byte 5 \(0x"):
         read_measured_psd(path)
+
+
+MM_PCT = "# same sieving, mm and %\nsize_mm,passing_pct\n1000,95\n500,60\n250,30\n125,10\n25.4,2.5\n"
+M_FRACTION = "size_m,passing\n1.0,0.95\n0.5,0.6\n0.25,0.3\n0.125,0.1\n0.0254,0.025\n"
+
+
+def test_millimetres_and_percent_are_read_as_metres_and_fractions(tmp_path):
+    si = read_measured_psd(write(tmp_path, M_FRACTION, "si.csv"))
+    mm = read_measured_psd(write(tmp_path, MM_PCT, "mm.csv"))
+    np.testing.assert_allclose(mm.sizes_m, si.sizes_m, rtol=1e-15, atol=0.0)
+    np.testing.assert_allclose(mm.passing, si.passing, rtol=1e-15, atol=0.0)
+    mixed = read_measured_psd(write(tmp_path, "passing,size_mm\n0.95,1000\n0.6,500\n0.3,250\n", "mixed.csv"))
+    np.testing.assert_array_equal(mixed.sizes_m, [1.0, 0.5, 0.25])
+
+
+def test_the_same_sieving_in_mm_and_percent_gives_the_same_fit(tmp_path):
+    """The back-analysis on a file in mm and % equals the one on the SI file to 1e-12."""
+    from cavefrag.hybrid.backanalysis import fit_xi
+
+    grid = np.geomspace(2.0, 0.01, 30)
+
+    def predict(xi: float) -> np.ndarray:  # finer with ξ: Rosin-Rammler, x63 = 0.6 m / (1 + 20 ξ)
+        return (1.0 - np.exp(-((grid * (1.0 + 20.0 * xi) / 0.6) ** 1.1)))[None, :]
+
+    fits = [
+        fit_xi(predict, [read_measured_psd(write(tmp_path, text, name))], grid, bounds=(1e-3, 1.0))
+        for text, name in ((M_FRACTION, "si.csv"), (MM_PCT, "mm.csv"))
+    ]
+    assert fits[0].xi is not None and fits[0].identifiable
+    for attribute in ("xi", "interval_low", "interval_high", "misfit_min"):
+        si_value, mm_value = (getattr(f, attribute) for f in fits)
+        assert (si_value is None) == (mm_value is None), attribute
+        if si_value is not None:
+            assert mm_value == pytest.approx(si_value, rel=1e-12), attribute
+    assert fits[0].interval_low is not None or fits[0].interval_high is not None
+
+
+UNIT_ERRORS = [
+    (
+        "mm read as m",
+        "size_m,passing\n2000,1\n500,0.5\n100,0\n",
+        r"row 1 \(line 2\): size_m = 2000\.0: 2000\.0 is greater than the maximum of 20 \(sizes in "
+        r"millimetres\? name the column size_mm\)$",
+    ),
+    (
+        "percent read as a fraction",
+        "size_m,passing\n1,95\n0.5,50\n0.1,5\n",
+        r"row 1 \(line 2\): passing = 95\.0: 95\.0 is greater than the maximum of 1 \(passing in "
+        r"percent\? name the column passing_pct\)$",
+    ),
+    (
+        "percent above 100",
+        "size_mm,passing_pct\n1000,101\n500,50\n100,5\n",
+        r"row 1 \(line 2\): passing_pct = 101\.0 \(1\.01 as a fraction\): 1\.01 is greater than the "
+        r"maximum of 1$",
+    ),
+    (
+        "two size units",
+        "size_m,size_mm,passing\n1,1000,1\n0.5,500,0.5\n0.1,100,0\n",
+        r"line 1: header \['size_m', 'size_mm', 'passing'\]: one quantity in two units "
+        r"\['size_m and size_mm'\]",
+    ),
+    (
+        "unknown unit",
+        "size_in,passing\n40,1\n20,0.5\n4,0\n",
+        r"line 1: header \['size_in', 'passing'\]: missing column\(s\) \['size_m'\]",
+    ),
+    (
+        "order in mm names the column and mm values",
+        "size_mm,passing_pct\n1000,100\n500,50\n700,40\n100,0\n",
+        r"row 3 \(line 4\): size_mm = 700\.0 breaks the decreasing order of the sizes "
+        r"\(previous row 500\.0\)",
+    ),
+    (
+        "passing order in percent",
+        "size_mm,passing_pct\n1000,90\n500,95\n100,0\n",
+        r"row 2 \(line 3\): passing_pct = 95\.0: passing_pct 95\.0 at size_mm = 500\.0 exceeds passing_pct "
+        r"90\.0 at the larger size_mm = 1000\.0",
+    ),
+]
+
+
+@pytest.mark.parametrize(("text", "message"), [u[1:] for u in UNIT_ERRORS], ids=[u[0] for u in UNIT_ERRORS])
+def test_wrong_or_mixed_units_are_refused_naming_file_row_and_column(tmp_path, text, message):
+    path = write(tmp_path, text, "dp9.csv")
+    with pytest.raises(ValueError, match=f"^{re.escape(str(path))}: {message}"):
+        read_measured_psd(path)

@@ -480,8 +480,9 @@ properties:
     additionalProperties: false
     default: {}
     description: >
-      measured PSDs for the back-analysis of ξ (paper §4.1, Fig. 6): CSV files with columns size_m
-      (sieve size, m) and passing (cumulative fraction finer), see workflow/schemas/measured_psd.schema.yaml
+      measured PSDs for the back-analysis of ξ (paper §4.1, Fig. 6): CSV files with a size column
+      (size_m in m or size_mm in mm) and a passing column (passing as a fraction finer or passing_pct
+      in %), see workflow/schemas/measured_psd.schema.yaml
     properties:
       drawpoint:
         type: object
@@ -514,7 +515,7 @@ properties:
         maxItems: 2
         items: {$ref: "#/$defs/fraction"}
         default: [1.0e-4, 1.0]
-        description: "search bounds of the back-analysed ξ (-)"
+        description: "search bounds [low, high] of the back-analysed ξ, low < high (-)"
 
   numerics:
     type: object
