@@ -12,8 +12,10 @@ until they interpenetrate. Two limits follow, both measured, not assumed:
 
 The draw records the largest δ / R of any pair contact (R the smaller radius) and of any wall contact
 (R the element's) over every energy frame, in ``draw.json`` → ``energy_budget``, and the rule warns
-above :data:`OVERLAP_RATIO_WARNING`. The overlap at the column base is about σ_v (2R)² / K_n; the
-largest one, in the force chains and on the pillars, several times that.
+above :data:`OVERLAP_RATIO_WARNING`. The overlap at the column base is about σ_v (2R)² / K_n. The
+largest ones are not that static load but impacts: elements falling into the void an extraction
+leaves hit the gates and slopes at a few m/s, with δ ≈ v √(m / K_n), between the sampled frames
+(deep_strong at 8e8 N/m: walls 0.59 over the energy frames, 0.055 over the sampled ones).
 """
 
 from __future__ import annotations
@@ -23,9 +25,11 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-OVERLAP_RATIO_WARNING = 0.5
+OVERLAP_RATIO_WARNING = 0.75
 """Largest wall δ / R above which a draw is reported as having overlaps the contact law cannot carry
-(the element is half-way to the mesh plane)."""
+(the element's centre within a quarter radius of the mesh plane). Set from the runs there are
+(2026-12-22): deep_strong at 2e8 N/m reached 0.81 and lost an element; at 8e8 N/m it reached 0.59
+and lost none, and so did the default mine at 2e8 N/m (docs/cave.md §Contacts)."""
 
 
 def pair_overlap_ratio(delta_m: NDArray, radius_i_m: NDArray, radius_j_m: NDArray) -> float:

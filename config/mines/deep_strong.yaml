@@ -40,8 +40,9 @@ cave:
   sector: {drawpoints_x: 1, drawpoints_y: 1, column_height_m: 300.0}
   # K_n four times the schema's 2e8 N/m: at 2e8 this column's ~5 MPa pressed elements up to 0.81 of
   # their radius into the floor mesh and 0.74 into each other, and a pinch shot one through the apex
-  # pillar ("Lost atoms" at DEM month 21, 2026-12-22; cavefrag/cave/overlaps.py). Overlaps scale as
-  # 1/K_n; event_steps doubles with sqrt(K_n) so the draw keeps its speed in DEM time.
+  # pillar ("Lost atoms" at DEM month 21, 2026-12-22; cavefrag/cave/overlaps.py). At 8e8 the deepest
+  # were 0.59 (walls) and 0.47 (pairs), and the 27.9-month draw lost nothing. event_steps doubles with
+  # sqrt(K_n) so the draw keeps its speed in DEM time.
   draw: {event_steps: 1600}
   dem: {settle_s: 80.0, kn_n_per_m: 8.0e+8}
   nominal:            # only for `loading: nominal` (a quick look without the DEM)
