@@ -1,10 +1,11 @@
 """Real LIGGGHTS, 2 MPI ranks: every shipped mine's sector (its geometry, element size, density, draw
-rates and schema-default draw speed, no pin) on a short column, drawn for a fraction of a month,
+rates and the schema's draw speed in DEM time) on a short column, drawn for a fraction of a month,
 without a lost element; and the R = 1.25 m study sector that used to lose one. Elements are counted
 in and out: settled + topped up = drawn + left, exactly."""
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import numpy as np
@@ -14,7 +15,7 @@ from cavefrag.cave.deck import layer_size
 from cavefrag.cave.draw_log import read_draw_log
 from cavefrag.cave.runs import run_draw, run_settle
 from cavefrag.cave.setup import CaveSetup, draw_params, settle_params
-from cavefrag.config import load_config
+from cavefrag.config import load_config, load_schema
 
 pytestmark = pytest.mark.liggghts
 REPO = Path(__file__).resolve().parents[2]
@@ -34,9 +35,24 @@ def short_copy(mine: str, sector: dict) -> dict:
     return cfg
 
 
-def test_no_shipped_mine_pins_the_draw_speed():
+def schema_default(section: str, key: str) -> float:
+    return load_schema()["properties"]["cave"]["properties"][section]["properties"][key]["default"]
+
+
+def schema_draw_speed_steps(cfg: dict) -> int:
+    """The steps an event takes at the schema's draw speed in DEM time: the schema's event_steps at
+    its K_n, × √(K_n / the schema's K_n) (the timestep falls as 1/√K_n; docs/cave.md §Contacts)."""
+    ratio = cfg["cave"]["dem"]["kn_n_per_m"] / schema_default("dem", "kn_n_per_m")
+    return round(schema_default("draw", "event_steps") * math.sqrt(ratio))
+
+
+def test_every_shipped_mine_draws_at_the_schema_speed_in_dem_time():
+    """A mine may pin event_steps only as its stiffer K_n requires (deep_strong: 4 × K_n, 2 × steps)."""
     for mine in MINES:
-        assert "event_steps" not in (REPO / mine).read_text(), mine
+        cfg = load_config(REPO / mine)
+        assert cfg["cave"]["draw"]["event_steps"] == schema_draw_speed_steps(cfg), mine
+        if "event_steps" in (REPO / mine).read_text():
+            assert cfg["cave"]["dem"]["kn_n_per_m"] != schema_default("dem", "kn_n_per_m"), mine
 
 
 @pytest.mark.parametrize(
@@ -47,7 +63,7 @@ def test_no_shipped_mine_pins_the_draw_speed():
 def test_the_sector_draws_without_losing_an_element(mine, sector, tmp_path):
     cfg = short_copy(mine, sector)
     setup = CaveSetup.from_config(settle_params(cfg), draw_params(cfg))
-    assert setup.event_steps == 800  # the schema default
+    assert setup.event_steps == schema_draw_speed_steps(cfg)  # the schema's speed in DEM time
     (tmp_path / "settle").mkdir()
     settled = run_settle(setup, tmp_path / "settle", tmp_path / "settle.log", ranks=2)
     summary = run_draw(setup, tmp_path / "settle", tmp_path / "draw", tmp_path / "draw.log", ranks=2)
