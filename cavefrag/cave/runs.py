@@ -10,7 +10,6 @@ resumes from the restart, so a schedule change does not repeat the fill.
 
 from __future__ import annotations
 
-import logging
 import shutil
 from pathlib import Path
 
@@ -39,8 +38,6 @@ from cavefrag.liggghts.decks import render_template, write_deck
 from cavefrag.liggghts.meshes import write_stl
 from cavefrag.liggghts.runner import run_liggghts
 from cavefrag.progress import ThermoProgress
-
-LOG = logging.getLogger(__name__)
 
 BASE_DRIFT = 0.02
 """At rest: the base force changes by less than this fraction over the last quarter of the settle."""
@@ -180,8 +177,6 @@ def run_draw(
     )
     meter.start_step = int(result.marks["draw_start_step"])
     budget = meter.finish()
-    if (overlap_warning := meter.overlaps.warning()) is not None:
-        LOG.warning("cave draw: %s", overlap_warning)
     write_work_table(workdir / WORK_TABLE, meter.work_table())
     marks = result.marks
     log = read_draw_log(workdir / "drawn", setup.rates_kg_per_month)

@@ -38,11 +38,11 @@ cave:
   air_gap_m: 40.0
   air_gap_table: {months: [0.0, 12.0], height_m: [40.0, 60.0]}   # the air gap grows as the cave back outruns the draw
   sector: {drawpoints_x: 1, drawpoints_y: 1, column_height_m: 300.0}
-  # K_n four times the schema's 2e8 N/m: at 2e8 this column's ~5 MPa pressed elements up to 0.81 of
-  # their radius into the floor mesh and 0.74 into each other, and a pinch shot one through the apex
-  # pillar ("Lost atoms" at DEM month 21, 2026-12-22; cavefrag/cave/overlaps.py). At 8e8 the deepest
-  # were 0.59 (walls) and 0.47 (pairs), and the 27.9-month draw lost nothing. event_steps doubles with
-  # sqrt(K_n) so the draw keeps its speed in DEM time.
+  # K_n four times the schema's 2e8 N/m: at 2e8 a pinch between two elements overlapping by 0.79 m
+  # shot one through the apex pillar ("Lost atoms" at DEM month 21, 2026-12-22; docs/cave.md
+  # §Contacts). At 8e8 the deepest overlaps were 0.47 R (pairs) and 0.59 R (walls), against at least
+  # 0.74 and 0.81 before, and the 27.9-month draw lost nothing. event_steps doubles with sqrt(K_n)
+  # so the draw keeps its speed in DEM time.
   draw: {event_steps: 1600}
   dem: {settle_s: 80.0, kn_n_per_m: 8.0e+8}
   nominal:            # only for `loading: nominal` (a quick look without the DEM)

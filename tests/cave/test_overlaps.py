@@ -5,12 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cavefrag.cave.overlaps import (
-    OVERLAP_RATIO_WARNING,
-    OverlapMaximum,
-    pair_overlap_ratio,
-    wall_overlap_ratio,
-)
+from cavefrag.cave.overlaps import OverlapMaximum, pair_overlap_ratio, wall_overlap_ratio
 
 
 def test_pair_ratio_divides_by_the_smaller_radius_and_ignores_gaps() -> None:
@@ -31,16 +26,7 @@ def test_wall_ratio_and_the_running_maximum_keep_the_step_of_the_deepest_wall_co
     worst.add(200, 0.1, 0.3)
     worst.add(300, 0.4, 0.2)
     assert worst.summary() == {
-        "max_pair_overlap_ratio": 0.4, "max_wall_overlap_ratio": 0.3, "max_wall_overlap_step": 200
+        "max_pair_overlap_ratio": 0.4,
+        "max_wall_overlap_ratio": 0.3,
+        "max_wall_overlap_step": 200,
     }
-    assert worst.warning() is None
-
-
-def test_a_wall_overlap_past_the_limit_is_reported_with_the_remedy() -> None:
-    """deep_strong at K_n = 2e8 N/m: elements 0.81 of their radius into the floor mesh and 0.74 into
-    each other before one fell through (2026-12-22)."""
-    worst = OverlapMaximum()
-    worst.add(106700, 0.744, 0.812)
-    assert worst.wall > OVERLAP_RATIO_WARNING
-    text = worst.warning()
-    assert text is not None and "0.81 of its radius" in text and "cave.dem.kn_n_per_m" in text

@@ -347,7 +347,7 @@ properties:
         default: {}
         description: contact model of the material elements (linear spring, like PFC); DEM time is accelerated
         properties:
-          kn_n_per_m: {type: number, exclusiveMinimum: 0, maximum: 1.0e+12, default: 2.0e+8, description: "normal contact stiffness K_n (N/m); the overlap at the column base is about σ_v (2R)² / K_n; the deepest (impacts, pinches) are recorded in draw.json → energy_budget → max_wall_overlap_ratio, and above 0.75 the run warns"}
+          kn_n_per_m: {type: number, exclusiveMinimum: 0, maximum: 1.0e+12, default: 2.0e+8, description: "normal contact stiffness K_n (N/m); the overlap at the column base is about σ_v (2R)² / K_n; the deepest (impacts, pinches) are recorded in draw.json → energy_budget → max_pair_overlap_ratio, max_wall_overlap_ratio (docs/cave.md §Contacts)"}
           kt_ratio: {type: number, exclusiveMinimum: 0, maximum: 2, default: 0.7, description: "K_t / K_n (-)"}
           restitution: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.3, description: "coefficient of restitution (-)"}
           friction: {type: number, minimum: 0, maximum: 2, default: 0.6, description: "element–element and element–wall friction coefficient (-)"}
