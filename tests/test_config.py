@@ -128,7 +128,9 @@ BAD_INPUTS = [
 
 
 @pytest.mark.parametrize(
-    ("key", "value", "message"), BAD_INPUTS, ids=[f"{k}={v!r}"[:60] for k, v, _ in BAD_INPUTS]
+    ("key", "value", "message"),
+    BAD_INPUTS,
+    ids=[(f"{k} deleted" if v is _DELETE else f"{k}={v!r}")[:60] for k, v, _ in BAD_INPUTS],
 )
 def test_bad_input_is_rejected_with_key_and_value(base, key, value, message):
     cfg = copy.deepcopy(base)
