@@ -269,6 +269,4 @@ UNIT_ERRORS = [
 
 @pytest.mark.parametrize(("text", "message"), [u[1:] for u in UNIT_ERRORS], ids=[u[0] for u in UNIT_ERRORS])
 def test_wrong_or_mixed_units_are_refused_naming_file_row_and_column(tmp_path, text, message):
-    path = write(tmp_path, text, "dp9.csv")
-    with pytest.raises(ValueError, match=f"^{re.escape(str(path))}: {message}"):
-        read_measured_psd(path)
+    test_bad_file_names_file_row_and_value(tmp_path, text, message)
