@@ -63,8 +63,12 @@ def file_columns() -> dict[str, FileColumn]:
     }
 
 
-SI_COLUMNS = (FileColumn("size_m", "size_m", 1.0, "m"), FileColumn("passing", "passing", 1.0, "fraction"))
-"""The SI columns (what :func:`write_measured_psd` writes and the table checks use by default)."""
+def si_columns() -> tuple[FileColumn, FileColumn]:
+    """The SI size and passing columns (what :func:`write_measured_psd` writes; the table checks'
+    default)."""
+    known = file_columns()
+    return known["size_m"], known["passing"]
+
 
 UNIT_HINTS = {"size_m": "sizes in millimetres? name the column size_mm",
               "passing": "passing in percent? name the column passing_pct"}  # fmt: skip
@@ -115,7 +119,7 @@ def check_table(
     passing: ArrayLike,
     where: str,
     lines: Sequence[int] | None = None,
-    columns: tuple[FileColumn, FileColumn] = SI_COLUMNS,
+    columns: tuple[FileColumn, FileColumn] | None = None,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """The table rules on SI values (m, fraction); return read-only ``(sizes, passing)`` with sizes
     decreasing.
@@ -125,6 +129,7 @@ def check_table(
     """
     sizes = np.array(sizes_m, dtype=float)
     cum = np.array(passing, dtype=float)
+    columns = columns or si_columns()
     size_col, pass_col = columns
     if sizes.ndim != 1 or sizes.shape != cum.shape:
         raise ValueError(
@@ -144,9 +149,6 @@ def check_table(
     def size(i: int) -> str:
         return f"{size_col.name} = {_as_written(sz[i], size_col)!r}"
 
-    def size_value(i: int) -> float:
-        return _as_written(sz[i], size_col)
-
     first: dict[float, int] = {}
     for i, v in enumerate(sz):
         if v in first:
@@ -156,8 +158,8 @@ def check_table(
     for i in range(2, len(sz)):
         if sign * (sz[i] - sz[i - 1]) <= 0.0:
             raise ValueError(
-                f"{where}: {_row(i, lines)}: {size(i)} breaks the {_order(sign)} order "
-                f"of the sizes (previous row {size_value(i - 1)!r}); sizes must be strictly monotone"
+                f"{where}: {_row(i, lines)}: {size(i)} breaks the {_order(sign)} order of the sizes "
+                f"(previous row {_as_written(sz[i - 1], size_col)!r}); sizes must be strictly monotone"
             )
     for i in range(1, len(sz)):
         if sign * (cp[i] - cp[i - 1]) < 0.0:
@@ -178,7 +180,7 @@ def check_table(
 
 def _as_written(si_value: float, column: FileColumn) -> float:
     """An SI value in the file's unit (for messages; the round trip of ``value / per_si``)."""
-    return si_value * column.per_si if column.per_si != 1.0 else si_value
+    return si_value * column.per_si
 
 
 def _order(sign: float) -> str:
@@ -191,9 +193,7 @@ def _row_validator() -> Any:
     return jsonschema.validators.validator_for(schema)(schema)
 
 
-def _check_row(
-    row: dict[str, Any], where: str, label: str, columns: tuple[FileColumn, FileColumn] = SI_COLUMNS
-) -> None:
+def _check_row(row: dict[str, Any], where: str, label: str, columns: tuple[FileColumn, FileColumn]) -> None:
     error = jsonschema.exceptions.best_match(_row_validator().iter_errors(row))
     if error is not None:
         quantity = ".".join(str(p) for p in error.absolute_path) or "<row>"
@@ -256,10 +256,7 @@ def read_measured_psd(path: str | Path) -> MeasuredPSD:
     size_col, pass_col = (
         next(known[c] for c in header if known[c].quantity == q) for q in ("size_m", "passing")
     )
-    sizes, passing = (
-        np.asarray(values[c.name], dtype=float) / c.per_si if c.per_si != 1.0 else values[c.name]
-        for c in (size_col, pass_col)
-    )
+    sizes, passing = (np.asarray(values[c.name], dtype=float) / c.per_si for c in (size_col, pass_col))
     sizes, passing = check_table(sizes, passing, str(path), lines, (size_col, pass_col))
     return MeasuredPSD(sizes, passing, path, tuple(comments))
 
