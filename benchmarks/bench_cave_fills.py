@@ -30,11 +30,11 @@ import numpy as np
 import pandas as pd
 
 from cavefrag.comminution import psd
+from cavefrag.comminution.psd_table import read_psd_csv
 from cavefrag.config import load_config
-from cavefrag.config_checks import SAG_FEED_STAGE
+from cavefrag.core.stages import SAG_FEED_STAGE
 from cavefrag.hybrid.precision import DRAW_SPEED_ERROR, RELATIVE_FIGURES
 from cavefrag.hybrid.windows import reporting_windows
-from cavefrag.tables import read_psd_csv
 
 REPO = Path(__file__).resolve().parents[1]
 RESULTS = REPO / "benchmarks" / "results"

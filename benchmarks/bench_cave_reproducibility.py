@@ -43,11 +43,11 @@ from cavefrag.cave.packing import SETTLE_STREAM
 from cavefrag.cave.runs import write_meshes
 from cavefrag.cave.setup import CaveSetup, settle_params
 from cavefrag.comminution import psd
+from cavefrag.comminution.psd_table import read_psd_csv
 from cavefrag.config import load_config
 from cavefrag.hybrid.windows import reporting_windows
 from cavefrag.liggghts.decks import render_template, write_deck
 from cavefrag.liggghts.runner import run_liggghts
-from cavefrag.tables import read_psd_csv
 
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parent

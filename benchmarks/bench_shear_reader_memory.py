@@ -51,7 +51,7 @@ MB = 1e6
 
 def old_read_shear_run(setup, workdir: Path, start_step: int):
     """``read_shear_run`` before streaming: both dumps read whole into lists of frames, then dicts."""
-    from cavefrag.constants import STANDARD_GRAVITY_M_S2
+    from cavefrag.core.constants import STANDARD_GRAVITY_M_S2
     from cavefrag.liggghts.ave_time import read_ave_time
     from cavefrag.liggghts.dumps import DumpFrame, read_binary_dump, read_text_dump
     from cavefrag.shear_cell.history import ShearHistory

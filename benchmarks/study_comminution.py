@@ -22,11 +22,11 @@ from numpy.typing import NDArray
 
 from cavefrag.comminution import psd
 from cavefrag.config import load_config
+from cavefrag.core.files import write_dataframe_csv
 from cavefrag.hybrid.prediction import DrawnSector
 from cavefrag.hybrid.products import CaveMaterial, ElementLoading
 from cavefrag.hybrid.windows import element_loading, reporting_windows, window_index
 from cavefrag.studies.comminution_study import DEFAULT_KNOB_VALUES, comminution_study
-from cavefrag.tables import write_dataframe_csv
 
 HERE = Path(__file__).resolve().parent
 

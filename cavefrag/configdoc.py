@@ -6,8 +6,8 @@ import sys
 from collections.abc import Iterator, Mapping
 from typing import Any
 
-from cavefrag.config import load_schema
-from cavefrag.resources import REPO_ROOT
+from cavefrag.core.resources import REPO_ROOT
+from cavefrag.core.schema import load_schema
 
 README = REPO_ROOT / "config" / "README.md"
 BEGIN, END = "<!-- keys:begin (python -m cavefrag.configdoc) -->", "<!-- keys:end -->"

@@ -14,6 +14,11 @@ import sys
 from collections.abc import Mapping
 from typing import Any
 
+from cavefrag.cave.cost import estimate_dem_cost
+from cavefrag.cave.isolated_draw import isolated_draw_params
+from cavefrag.cave.memory import estimate_memory
+from cavefrag.cave.setup import CaveSetup, draw_params, settle_params
+from cavefrag.comminution.checks import size_class_count
 from cavefrag.config import ConfigError, load_config
 
 
@@ -21,11 +26,6 @@ def cave_cost_lines(cfg: Mapping[str, Any]) -> list[str]:
     """What the cave DEM of a validated config costs (empty for a nominal cave)."""
     if cfg["cave"]["loading"] != "dem":
         return []
-    from cavefrag.cave.cost import estimate_dem_cost
-    from cavefrag.cave.isolated_draw import isolated_draw_params
-    from cavefrag.cave.memory import estimate_memory
-    from cavefrag.cave.setup import CaveSetup, draw_params, settle_params
-    from cavefrag.config_checks import size_class_count
 
     ranks = int(cfg["cave"]["dem"]["ranks"])
     setup = CaveSetup.from_config(settle_params(cfg), draw_params(cfg))

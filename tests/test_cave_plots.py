@@ -1,4 +1,4 @@
-"""Cave-sector charts (cavefrag.cave_plots): PNGs written for realistic inputs, bad inputs refused."""
+"""Cave-sector charts (cavefrag.charts.psd, .sensitivity): PNGs for realistic inputs, bad inputs refused."""
 
 from __future__ import annotations
 
@@ -11,15 +11,11 @@ import numpy as np
 import pytest
 from matplotlib.colors import LogNorm, to_rgba
 
-from cavefrag import cave_plots
-from cavefrag.cave_plots import (
-    Bands,
-    cave_to_mill_dem_chart,
-    drawpoint_vs_time_chart,
-    sensitivity_chart,
-)
-from cavefrag.charts import sections
+from cavefrag.charts import psd as psd_charts
+from cavefrag.charts import sections, sensitivity
+from cavefrag.charts.psd import Bands, cave_to_mill_dem_chart, drawpoint_vs_time_chart
 from cavefrag.charts.sections import ZONE_COLOURS, section_figsize, sector_section_chart
+from cavefrag.charts.sensitivity import sensitivity_chart
 from cavefrag.comminution import psd
 from cavefrag.hybrid.backanalysis import synthetic_measured
 
@@ -42,17 +38,24 @@ def assert_png(path, pixels):
     assert plt.get_fignums() == []  # the figure was closed
 
 
+@pytest.fixture(autouse=True)
+def no_open_figures():
+    """Each test starts without figures (another test file on the same worker may have left one)."""
+    plt.close("all")
+
+
 @pytest.fixture
 def keep_figure(monkeypatch):
     """Record the figure each chart saves (it is still written and closed)."""
     saved = []
-    original = cave_plots._save
+    original = psd_charts._save
 
     def spy(fig, path):
         saved.append(fig)
         return original(fig, path)
 
-    monkeypatch.setattr(cave_plots, "_save", spy)
+    monkeypatch.setattr(psd_charts, "_save", spy)
+    monkeypatch.setattr(sensitivity, "_save", spy)
     monkeypatch.setattr(sections, "save_png", spy)
     return saved
 

@@ -1,4 +1,4 @@
-"""One validator style for scalar numbers (cavefrag.checks) and the strict YAML reader."""
+"""One validator style for scalar numbers (cavefrag.core.checks) and the strict YAML reader."""
 
 from __future__ import annotations
 
@@ -7,8 +7,8 @@ import re
 import numpy as np
 import pytest
 
-from cavefrag import checks
-from cavefrag.yaml_strict import StrictYAMLError, read_yaml_strict
+from cavefrag.core import checks
+from cavefrag.core.yaml_strict import StrictYAMLError, read_yaml_strict
 
 NAN, INF = float("nan"), float("inf")
 

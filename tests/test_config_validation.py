@@ -19,7 +19,9 @@ import pytest
 import yaml
 
 from cavefrag import config as cfgmod
+from cavefrag.comminution.checks import size_class_count
 from cavefrag.config import ConfigError, load_config, validate_config
+from cavefrag.core.stages import CAVE_STAGES, RESERVED_STAGES
 
 REPO = Path(__file__).resolve().parent.parent
 BASE = REPO / "config" / "config.yaml"
@@ -160,9 +162,7 @@ def test_mine_named_like_the_shared_dem_folder_is_rejected(base, name):
 
 
 def test_reserved_names_are_the_workflow_stages():
-    from cavefrag.hybrid.products import CAVE_STAGES
-
-    assert cfgmod.RESERVED_STAGES == ("primary", *CAVE_STAGES, "drawpoint_xi1", "sag_feed")
+    assert RESERVED_STAGES == ("primary", *CAVE_STAGES, "drawpoint_xi1", "sag_feed")
 
 
 def test_duplicate_device_name_names_both_keys(base):
@@ -213,7 +213,7 @@ def test_too_many_size_classes_are_rejected_before_allocation(base, classes, mes
 def test_class_count_at_the_limit_is_accepted(base):
     cfg = copy.deepcopy(base)
     cfg["size_classes"] = {"top_m": 5.0, "bottom_m": 5.0 / 1.05**199, "ratio": 1.05}
-    assert cfgmod.size_class_count(cfg["size_classes"]) == 200
+    assert size_class_count(cfg["size_classes"]) == 200
     validate_config(cfg)
 
 
@@ -467,7 +467,7 @@ GOOD_SIEVING = "size_mm,passing_pct\n1000,95\n500,60\n100,20\n"
 
 
 def test_several_campaigns_per_window_are_read_in_order(base, tmp_path, monkeypatch):
-    from cavefrag.config_checks import measured_campaigns
+    from cavefrag.hybrid.checks import measured_campaigns
 
     monkeypatch.chdir(tmp_path)
     for name in ("a.csv", "b.csv", "c.csv"):
@@ -490,7 +490,7 @@ def test_a_missing_file_in_a_campaign_list_is_named_with_its_place(base, tmp_pat
 
 
 def test_a_fitted_input_without_a_prior_is_rejected_and_the_default_skips_it(base):
-    from cavefrag.config_checks import fit_with_keys
+    from cavefrag.hybrid.checks import fit_with_keys
 
     no_x50 = copy.deepcopy(base)
     no_x50["uncertainty"]["inputs"]["primary_psd.x50_m"] = None

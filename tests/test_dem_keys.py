@@ -6,7 +6,9 @@ from pathlib import Path
 
 import pytest
 
-from cavefrag.config import config_hash, load_config, load_schema
+from cavefrag.config import load_config
+from cavefrag.core.hashing import config_hash
+from cavefrag.core.schema import load_schema
 from cavefrag.shear_cell.setup import DEM_CONFIG_KEYS, ShearCellSetup, dem_params
 
 REPO = Path(__file__).resolve().parent.parent

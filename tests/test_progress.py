@@ -7,7 +7,7 @@ import logging
 import pytest
 
 from cavefrag.cave.progress import DrawProgress
-from cavefrag.progress import Progress, ThermoProgress, format_duration
+from cavefrag.core.progress import Progress, ThermoProgress, format_duration
 
 
 class Clock:
@@ -59,7 +59,7 @@ def test_durations():
 def test_draw_progress_reads_the_deck_lines_and_reports_months_elements_and_rate(caplog):
     clock = Clock()
     draw = DrawProgress(12.0, 800, clock)
-    caplog.set_level(logging.INFO, logger="cavefrag.progress")
+    caplog.set_level(logging.INFO, logger="cavefrag.core.progress")
     clock.now += 10.0
     assert draw.line("Step Atoms KinEng\n") is None
     assert draw.line("CAVEFRAG progress 30 0.8 500 8000\n") is None  # below a month

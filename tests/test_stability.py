@@ -29,6 +29,7 @@ from cavefrag.comminution.breakage import (
     break_psd,
     impact_breakage,
 )
+from cavefrag.comminution.checks import size_class_count
 from cavefrag.comminution.circuit import run_flowsheet
 from cavefrag.comminution.compression import (
     HardinParameters,
@@ -38,7 +39,6 @@ from cavefrag.comminution.compression import (
 )
 from cavefrag.comminution.devices import Crusher, Grizzly, OreBin, Screen, Stockpile, TransferPoint
 from cavefrag.config import ConfigError, load_config, validate_config
-from cavefrag.config_checks import size_class_count
 from cavefrag.hybrid.backanalysis import fit_xi
 from cavefrag.liggghts.timestep import check_timestep
 from cavefrag.shear_cell import attrition, lab

@@ -25,10 +25,11 @@ from cavefrag.cave import imz
 from cavefrag.cave.histories import read_element_table
 from cavefrag.cave.resolution import stagnant_share
 from cavefrag.comminution import psd
-from cavefrag.config import config_hash, load_config
+from cavefrag.comminution.psd_table import read_psd_csv
+from cavefrag.config import load_config
+from cavefrag.core.hashing import config_hash
 from cavefrag.hybrid.windows import reporting_windows
 from cavefrag.shear_cell.setup import dem_params
-from cavefrag.tables import read_psd_csv
 
 REPO = Path(__file__).resolve().parent.parent
 SNAKEMAKE = [sys.executable, "-m", "snakemake"]

@@ -30,7 +30,7 @@ from cavefrag.cave.packing import (
     write_data_file,
 )
 from cavefrag.cave.setup import DECK_SOURCES, SETTLE_DRAG_TIME_S, TOP_UP_EVERY_S, CaveSetup, drawpoint_zones
-from cavefrag.constants import STANDARD_GRAVITY_M_S2
+from cavefrag.core.constants import STANDARD_GRAVITY_M_S2
 from cavefrag.liggghts.decks import Choice, DeckPath, Identifiers, Records, SlotValue
 from cavefrag.liggghts.timestep import DECK_CHECK_SLACK
 

@@ -19,8 +19,8 @@ import pandas as pd
 from numpy.typing import NDArray
 
 from cavefrag.cave.setup import DRAWN_COLUMNS
+from cavefrag.core.files import write_dataframe_csv
 from cavefrag.liggghts.dumps import read_dump_file
-from cavefrag.tables import write_dataframe_csv
 
 _DRAWN_FILE = re.compile(r"^dp(\d+)_(\d+)\.txt$")
 DRAW_LOG_COLUMNS = ("id", "drawpoint", "step", "mass_kg", "radius_m", "x_m", "y_m", "z_m", "month")

@@ -25,8 +25,8 @@ from cavefrag.cave.energy import WORK_TABLE, read_work_table
 from cavefrag.cave.histories import WORK_FIELDS, HistoryAccumulator, Sample, iter_samples
 from cavefrag.cave.setup import FRAME_COLUMNS, CaveSetup, air_gap_at
 from cavefrag.cave.zones import SHEARING, ZoneThresholds
+from cavefrag.core.progress import Progress
 from cavefrag.liggghts.dumps import DumpFrame, dump_files, read_dump_file
-from cavefrag.progress import Progress
 
 STRESS_COLUMNS = tuple(f"c_sa[{k}]" for k in range(1, 7))
 

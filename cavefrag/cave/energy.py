@@ -42,12 +42,12 @@ from cavefrag.cave.energy_dumps import (
 )
 from cavefrag.cave.overlaps import OverlapMaximum, pair_overlap_ratio, wall_overlap_ratio
 from cavefrag.cave.setup import CaveSetup
-from cavefrag.constants import STANDARD_GRAVITY_M_S2
+from cavefrag.core.constants import STANDARD_GRAVITY_M_S2
+from cavefrag.core.progress import Progress
 from cavefrag.liggghts.dissipation import LinearContact, half_step_velocities, pair_rates, wall_rates
 from cavefrag.liggghts.dump_binary import read_binary_dump
 from cavefrag.liggghts.dump_frame import DumpFrame
 from cavefrag.liggghts.dump_text import read_text_dump
-from cavefrag.progress import Progress
 
 WORK_TABLE = "energy/element_work.csv"
 WORK_COLUMNS = ("id", "slip_work_j", "damping_work_j", "rolling_work_j")

@@ -15,7 +15,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from cavefrag.constants import STANDARD_GRAVITY_M_S2
+from cavefrag.core.constants import STANDARD_GRAVITY_M_S2
 
 
 def shear_work_against_gravity(

@@ -49,9 +49,9 @@ import h5py
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from cavefrag import checks
 from cavefrag.cave import kinematics, stress
 from cavefrag.cave.zones import ZONES, ZoneThresholds, classify_zones
+from cavefrag.core import checks
 from cavefrag.liggghts.history import FORMAT_VERSION
 
 WORK_FIELDS = ("slip_work_j", "damping_work_j", "rolling_work_j")

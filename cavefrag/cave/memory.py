@@ -22,7 +22,8 @@ from pathlib import Path
 
 from cavefrag.cave.histories import ELEMENT_FIELDS
 from cavefrag.cave.setup import CaveSetup
-from cavefrag.hybrid.windows import CHUNK
+from cavefrag.core.constants import ELEMENT_CHUNK
+from cavefrag.core.errors import key_value
 
 GIB = 2.0**30
 DEM_BASE_BYTES_PER_RANK = 50.0e6
@@ -40,7 +41,7 @@ TABLE_ROW_OVERHEAD_BYTES = 400.0
 dict (≈ 100 B) and the copy made while the table grows (the fields once more)."""
 PRODUCT_WORDS_PER_CLASS_PAIR = 2.7
 """float64 words per n² per element of a product chunk (the figure of
-:data:`cavefrag.config_checks.MAX_SIZE_CLASSES`; measured 1.3–1.4 without the size effect)."""
+:data:`cavefrag.comminution.checks.MAX_SIZE_CLASSES`; measured 1.3–1.4 without the size effect)."""
 DRAWN_ROW_BYTES = 1.0e3
 """Bytes per drawn element of the drawn-element table (≈ 25 float64 columns in pandas, with copies)."""
 PYTHON_BASE_BYTES = 200.0e6
@@ -85,7 +86,7 @@ def estimate_memory(setup: CaveSetup, size_classes: int, ranks: int = 1) -> Memo
     sampled = elements + drawn  # drawn elements are replaced by caved rock entering at the top
     dem = ranks * DEM_BASE_BYTES_PER_RANK + DEM_BYTES_PER_ELEMENT * elements
     history = PYTHON_BASE_BYTES + HISTORY_BYTES_PER_ELEMENT * elements + table_row_bytes() * drawn
-    chunk = min(CHUNK, max(drawn, 1))
+    chunk = min(ELEMENT_CHUNK, max(drawn, 1))
     products = PYTHON_BASE_BYTES + 8.0 * PRODUCT_WORDS_PER_CLASS_PAIR * chunk * size_classes**2
     products += DRAWN_ROW_BYTES * drawn
     return MemoryEstimate(elements, sampled, drawn, size_classes, ranks, dem, history, products)
@@ -114,7 +115,6 @@ def check_memory(estimate: MemoryEstimate, machine_bytes: int, radius_m: float, 
     """ValueError naming the key to change (``cave.sector.element_radius_m`` = ``radius_m``, or
     ``size_classes.bottom_m`` = ``bottom_m`` when the products dominate) when ``estimate`` needs more
     than ``MEMORY_FRACTION`` of ``machine_bytes``."""
-    from cavefrag.config_checks import key_value
 
     if estimate.total_bytes <= MEMORY_FRACTION * machine_bytes:
         return

@@ -1,6 +1,6 @@
 """Progress of a cave draw, from the deck's line ``CAVEFRAG progress <event> <month> <drawn> <elements>``
 after every event: a line at least every simulated month (every tenth of a shorter draw) with the
-months and elements drawn, atom-steps per second and an ETA (:class:`cavefrag.progress.Progress`)."""
+months and elements drawn, atom-steps per second and an ETA (:class:`cavefrag.core.progress.Progress`)."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import re
 import time
 from collections.abc import Callable
 
-from cavefrag.progress import Progress
+from cavefrag.core.progress import Progress
 
 _LINE = re.compile(r"^CAVEFRAG progress (\d+) (\S+) (\d+) (\d+)\s*$")
 

@@ -31,7 +31,7 @@ import numpy as np
 
 from cavefrag.cave import imz
 from cavefrag.comminution.compression import HardinParameters, predicted_relative_breakage
-from cavefrag.hybrid.precision import honest_round, significant
+from cavefrag.core.rounding import honest_round, significant
 
 REPORT_HEIGHTS_M = (6.0, 12.0, 18.0)
 """Heights above the apex (m) at which the IMZ widths are compared: within the calibration's fitted range."""

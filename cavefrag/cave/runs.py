@@ -32,12 +32,12 @@ from cavefrag.cave.energy import WORK_TABLE, meter_for, write_work_table
 from cavefrag.cave.packing import DRAW_STREAM, SETTLE_STREAM
 from cavefrag.cave.progress import DrawProgress, is_progress_line
 from cavefrag.cave.setup import CaveSetup
-from cavefrag.constants import STANDARD_GRAVITY_M_S2
+from cavefrag.core.constants import STANDARD_GRAVITY_M_S2
+from cavefrag.core.progress import ThermoProgress
 from cavefrag.liggghts.ave_time import read_ave_time
 from cavefrag.liggghts.decks import render_template, write_deck
 from cavefrag.liggghts.meshes import write_stl
 from cavefrag.liggghts.runner import run_liggghts
-from cavefrag.progress import ThermoProgress
 
 BASE_DRIFT = 0.02
 """At rest: the base force changes by less than this fraction over the last quarter of the settle."""

@@ -11,6 +11,7 @@ it draws down (``fix insert/pack`` topping up a layer under the column top).
 
 from __future__ import annotations
 
+import ast
 import dataclasses
 import hashlib
 import math
@@ -25,14 +26,14 @@ from cavefrag.cave.geometry import SectorGeometry
 from cavefrag.cave.kinematics import SHEAR_STRAIN_MEASURE
 from cavefrag.cave.packing import mean_element_volume_m3
 from cavefrag.comminution.energy import bulk_density
-from cavefrag.config import config_hash
+from cavefrag.core.hashing import config_hash
+from cavefrag.core.resources import TEMPLATE_DIR, repository_file
 from cavefrag.liggghts.timestep import (
     check_timestep,
     damping_ratio,
     linear_contact_time_s,
     rayleigh_time_s,
 )
-from cavefrag.resources import TEMPLATE_DIR, repository_file
 
 HISTORY_FIELDS = (
     "id entry_month last_month n_samples n_intervals n_invalid_intervals first_position_m last_position_m "
@@ -131,11 +132,22 @@ reads: their text is part of every cave DEM key, so a change of the deck re-runs
 
 
 def deck_fingerprint() -> str:
-    """SHA-256 of :data:`DECK_SOURCES` (in order)."""
+    """SHA-256 of :data:`DECK_SOURCES` (in order), a Python module's import statements left out (where
+    a name is imported from moves with the package's layout, not with the deck)."""
     digest = hashlib.sha256()
     for path in DECK_SOURCES:
-        digest.update(repository_file(path).read_bytes())
+        text = repository_file(path).read_text()
+        digest.update((without_imports(text) if path.suffix == ".py" else text).encode())
     return digest.hexdigest()
+
+
+def without_imports(source: str) -> str:
+    """Python ``source`` without its module-level ``import``/``from … import`` statements and blank lines."""
+    lines = source.splitlines(keepends=True)
+    for node in reversed(ast.parse(source).body):
+        if isinstance(node, ast.Import | ast.ImportFrom):
+            del lines[node.lineno - 1 : node.end_lineno]
+    return "".join(line for line in lines if line.strip())
 
 
 def draw_params(cfg: Mapping[str, Any]) -> dict[str, dict[str, Any]]:

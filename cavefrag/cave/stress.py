@@ -19,7 +19,7 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from cavefrag import checks
+from cavefrag.core import checks
 
 #: Index pairs (row, column) of the six components in LIGGGHTS order xx, yy, zz, xy, xz, yz.
 COMPONENTS: tuple[tuple[int, int], ...] = ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))

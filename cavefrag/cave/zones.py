@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from cavefrag import checks
+from cavefrag.core import checks
 
 ZONES: tuple[str, ...] = ("plug", "shearing", "stagnant")
 PLUG, SHEARING, STAGNANT = 0, 1, 2

@@ -13,6 +13,8 @@ from matplotlib.figure import Figure
 from numpy.typing import ArrayLike, NDArray
 
 DPI = 150
+MM_PER_M = 1000.0
+"""Charts show sizes in mm; the code is SI (m) inside and converts only here, at the edge."""
 
 
 def vector(name: str, values: ArrayLike, length: int | None = None) -> NDArray[np.float64]:

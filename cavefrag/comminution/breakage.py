@@ -23,9 +23,10 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.interpolate import CubicSpline, PchipInterpolator
 
-from cavefrag import checks
 from cavefrag.comminution.energy import kwh_per_t_from_j_per_kg
 from cavefrag.comminution.psd import SizeGrid, retained_from_passing
+from cavefrag.core import checks
+from cavefrag.core.constants import ELEMENT_CHUNK
 
 T_FAMILY_N = (2, 4, 25, 50, 75)
 """The t_n curves a t-family table gives besides t10 (passing Y/n, Y = parent size)."""
@@ -36,7 +37,6 @@ APPEARANCE_CONVENTIONS = (T1_KNOT, NO_T1_KNOT)
 
 _KNOT_N = np.array([1.0, 2.0, 4.0, 10.0, 25.0, 50.0, 75.0])
 _KNOT_LOG = -np.log(_KNOT_N)  # ln(x/Y) at the knots, descending from 0
-_CHUNK_ELEMENTS = 2048
 _TINY = 1e-300  # stands for 0 % passing in log space
 
 
@@ -501,8 +501,8 @@ def impact_breakage(
         )
     ]
     out = np.empty_like(flat_psd)
-    for start in range(0, flat_psd.shape[0], _CHUNK_ELEMENTS):
-        stop = start + _CHUNK_ELEMENTS
+    for start in range(0, flat_psd.shape[0], ELEMENT_CHUNK):
+        stop = start + ELEMENT_CHUNK
         a, b, scale = (p[start:stop] if isinstance(p, np.ndarray) else p for p in params)
         knots = _parent_knots_pct(grid, ore, flat_energy[start:stop], a, b, scale) / 100.0
         cum = _passing_by_sieve(grid, knots, convention)  # C[i, j, e]

@@ -33,8 +33,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.special import expit
 
-from cavefrag import checks
 from cavefrag.comminution.psd import SizeGrid, check_psd, discretise_cdf, passing, retained_from_passing
+from cavefrag.core import checks
 
 HARDIN_MIN_SIZE_M = 0.074e-3
 """No. 200 sieve (m): Hardin's (1985) lower size limit of the breakage potential."""
@@ -66,6 +66,11 @@ def relative_breakage(grid: SizeGrid, before: ArrayLike, after: ArrayLike) -> ND
     b_t = total_breakage(grid, before, after)
     b_p0 = breakage_potential(grid, before)
     return np.asarray(np.divide(b_t, b_p0, out=np.zeros_like(b_t), where=b_p0 > 0.0))
+
+
+def void_ratio_from_porosity(porosity: float) -> float:
+    """Void ratio e = n / (1 − n) of a granular mass of porosity n."""
+    return porosity / (1.0 - porosity)
 
 
 @dataclass(frozen=True)

@@ -39,10 +39,10 @@ from typing import Any, ClassVar, Protocol
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from cavefrag import checks
 from cavefrag.comminution.breakage import OreBreakage, appearance_matrix, check_convention, impact_breakage
 from cavefrag.comminution.energy import impact_specific_energy
 from cavefrag.comminution.psd import SizeGrid, check_psd
+from cavefrag.core import checks
 
 MASS_TOLERANCE = 1e-12
 """Largest mass a device may lose or gain (per unit feed mass) before it is an error."""
@@ -415,7 +415,7 @@ def _is_device(obj: Any) -> bool:
 
 
 def _number(device: Any, key: str, **bounds: Any) -> None:
-    """Check the numeric field ``key`` of ``device`` (:func:`cavefrag.checks.number_or_array`, an array
+    """Check the numeric field ``key`` of ``device`` (:func:`cavefrag.core.checks.number_or_array`, an array
     elementwise); store it as a float or a read-only float array."""
     try:
         value = checks.number_or_array(key, getattr(device, key), **bounds)

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from cavefrag.constants import STANDARD_GRAVITY_M_S2
+from cavefrag.core.constants import STANDARD_GRAVITY_M_S2
 
 J_PER_KG_PER_KWH_PER_T = 3600.0  # 1 kWh/t = 3.6e6 J / 1000 kg
 

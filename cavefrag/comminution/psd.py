@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from cavefrag import checks
+from cavefrag.core import checks
 
 SQRT2 = float(np.sqrt(2.0))
 PSD_SUM_TOLERANCE = 1e-9

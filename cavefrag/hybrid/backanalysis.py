@@ -29,7 +29,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy import optimize, stats
 
-from cavefrag import checks
+from cavefrag.core import checks
 from cavefrag.hybrid.measured import MeasuredPSD
 
 FLAT_TOLERANCE = 1e-3

@@ -28,9 +28,9 @@ import numpy as np
 import yaml
 from numpy.typing import ArrayLike, NDArray
 
-from cavefrag.resources import REPO_ROOT, repository_file
-from cavefrag.tables import atomic_write_text
-from cavefrag.textfiles import read_utf8
+from cavefrag.core.files import atomic_write_text
+from cavefrag.core.resources import REPO_ROOT, repository_file
+from cavefrag.core.textfiles import read_utf8
 
 MEASURED_SCHEMA_PATH = REPO_ROOT / "workflow" / "schemas" / "measured_psd.schema.yaml"
 MIN_ROWS = 3

@@ -26,8 +26,8 @@ from numpy.typing import NDArray
 from cavefrag.comminution.circuit import run_flowsheet
 from cavefrag.comminution.devices import Device
 from cavefrag.comminution.psd import SQRT2, SizeGrid, summary_statistics
-from cavefrag.config_checks import SAG_FEED_STAGE
-from cavefrag.hybrid.products import CAVE_STAGES
+from cavefrag.core.rounding import decimals_of, honest_round, significant
+from cavefrag.core.stages import CAVE_STAGES, SAG_FEED_STAGE
 from cavefrag.hybrid.windows import Window
 
 BATCHES = 4
@@ -105,28 +105,6 @@ def three_digits(name: str, value: float) -> float:
         return value
     kept = float(f"{value:.3g}")
     return kept if name in RELATIVE_FIGURES else round(kept, 2)
-
-
-def significant(error: float) -> float:
-    """An error to its first significant digit (two when that digit is 1); NaN and 0 unchanged."""
-    if not math.isfinite(error) or error <= 0.0:
-        return error
-    return round(error, _decimals(error))
-
-
-def honest_round(value: float, error: float) -> float:
-    """``value`` rounded to the decimal of its error's first significant digit (two when it is 1);
-    unchanged when the error is 0 or not finite."""
-    if not math.isfinite(value) or not math.isfinite(error) or error <= 0.0:
-        return value
-    return round(value, _decimals(error)) + 0.0  # + 0.0: no "-0.0" from a round-off below zero
-
-
-def _decimals(error: float) -> int:
-    exponent = math.floor(math.log10(error))
-    leading = error / 10.0**exponent
-    digits = 2 if round(leading, 6) < 2.0 else 1
-    return digits - 1 - exponent
 
 
 def stage_errors(
@@ -212,5 +190,5 @@ def p80_text(value_m: float, error_m: float | None) -> str:
     if error_m is None or not math.isfinite(error_m) or error_m <= 0.0:
         return f"P80 {1000.0 * three_digits('p80_m', value_m):g} mm"
     value_mm, error_mm = 1000.0 * value_m, 1000.0 * error_m
-    digits = max(_decimals(error_mm), 0)
+    digits = max(decimals_of(error_mm), 0)
     return f"P80 {honest_round(value_mm, error_mm):.{digits}f} ± {significant(error_mm):.{digits}f} mm"

@@ -21,9 +21,10 @@ from numpy.typing import NDArray
 from cavefrag.cave.draw_log import DrawLog
 from cavefrag.cave.elements import drawn_loading
 from cavefrag.cave.histories import read_element_table, read_warm_up_months
+from cavefrag.comminution.compression import void_ratio_from_porosity
 from cavefrag.comminution.psd import SizeGrid
-from cavefrag.config_checks import void_ratio_from_porosity
-from cavefrag.hybrid.products import CAVE_STAGES, CaveMaterial
+from cavefrag.core.stages import CAVE_STAGES
+from cavefrag.hybrid.products import CaveMaterial
 from cavefrag.hybrid.windows import Window, element_loading, reporting_windows, window_index, window_products
 
 MASS_TOLERANCE = 1e-12

@@ -25,9 +25,7 @@ from cavefrag.comminution.energy import (
     specific_from_density,
 )
 from cavefrag.comminution.psd import SizeGrid
-
-CAVE_STAGES = ("cave_impact", "cave_shear", "drawpoint")
-"""Stage names of the cave, in order: after the air-gap fall, after IMZ shear, after compression."""
+from cavefrag.core.stages import CAVE_STAGES
 
 
 @dataclass(frozen=True)

@@ -19,8 +19,9 @@ from numpy.typing import ArrayLike, NDArray
 
 from cavefrag.comminution.compression import fractal_limit, shift_weight
 from cavefrag.comminution.psd import SizeGrid
+from cavefrag.core.constants import ELEMENT_CHUNK
+from cavefrag.core.stages import CAVE_STAGES
 from cavefrag.hybrid.products import (
-    CAVE_STAGES,
     CaveMaterial,
     ElementEnergies,
     ElementLoading,
@@ -32,8 +33,6 @@ from cavefrag.shear_cell.study import cave_xi_b
 
 ELEMENT_MASS_TOLERANCE = 1e-12
 """Largest |Σ retained − 1| of one element's product (mass conservation per element)."""
-CHUNK = 2048
-"""Elements per chunk of the product computation (memory ≈ 5 n² × 8 bytes per element)."""
 
 
 @dataclass(frozen=True)
@@ -110,8 +109,8 @@ def window_products(
     """Mass-weighted PSD of every group (window × drawpoint) after each cave stage.
 
     ``energy_bins = None`` (exact): every element's own product. Elements are processed in chunks of
-    :data:`CHUNK`; each element's product is accumulated into its group weighted by its mass, so no
-    (elements × classes) array of the whole draw is kept.
+    :data:`cavefrag.core.constants.ELEMENT_CHUNK`; each element's product is accumulated into its group
+    weighted by its mass, so no (elements × classes) array of the whole draw is kept.
 
     ``energy_bins = k``: the elements are grouped into at most k bins of similar impact and shear
     energy (eqs. 5 and 6; :func:`cavefrag.hybrid.products.loading_bins`), and the elements of a group
@@ -149,8 +148,8 @@ def _element_sums(
 ) -> dict[str, NDArray[np.float64]]:
     """Σ m_e × product_e per group and stage, one product per element."""
     sums = {stage: np.zeros((n_groups, grid.n)) for stage in CAVE_STAGES}
-    for start in range(0, len(masses), CHUNK):
-        rows = slice(start, start + CHUNK)
+    for start in range(0, len(masses), ELEMENT_CHUNK):
+        rows = slice(start, start + ELEMENT_CHUNK)
         products = cave_products(grid, primary, _chunk(loading, rows), material)
         for stage, product in products.items():
             _check_element_mass(stage, product)

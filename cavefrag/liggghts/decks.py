@@ -26,7 +26,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
-from cavefrag.resources import TEMPLATE_DIR, repository_file
+from cavefrag.core.resources import TEMPLATE_DIR, repository_file
 
 _SLOT = re.compile(r"\{\{([a-z_][a-z0-9_]*)\}\}")
 _ROW_SLOT = re.compile(r"\{\{([a-z_][a-z0-9_]*)\.([a-z_][a-z0-9_]*)\}\}")

@@ -33,7 +33,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import OptimizeWarning
 
-from cavefrag import checks
+from cavefrag.core import checks
 from cavefrag.shear_cell.exponential_fit import ExponentialFit, fit_exponential
 
 NORMALISATIONS: tuple[str, ...] = ("kn_r2", "kn_r")

@@ -37,9 +37,9 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import brentq
 
-from cavefrag import checks
 from cavefrag.comminution.breakage import OreBreakage, impact_breakage
 from cavefrag.comminution.psd import SizeGrid
+from cavefrag.core import checks
 from cavefrag.shear_cell.exponential_fit import ExponentialFit, fit_exponential
 
 LAB_SOURCES = ("assumed", "measured")

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from cavefrag.constants import STANDARD_GRAVITY_M_S2
+from cavefrag.core.constants import STANDARD_GRAVITY_M_S2
 from cavefrag.liggghts.dumps import DumpFrame
 from cavefrag.shear_cell.setup import SAMPLE_TYPE, ShearCellSetup
 from cavefrag.shear_cell.slipwork import slip_sample

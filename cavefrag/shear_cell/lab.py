@@ -14,7 +14,7 @@ import numpy as np
 import pandas as pd
 from numpy.typing import ArrayLike, NDArray
 
-from cavefrag import checks
+from cavefrag.core import checks
 from cavefrag.shear_cell.exponential_fit import ExponentialFit, fit_exponential
 
 LAB_STRAIN_COLUMN = "shear_strain"

@@ -19,9 +19,11 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
+from cavefrag.core.progress import ThermoProgress
 from cavefrag.liggghts.ave_time import read_ave_time
-from cavefrag.liggghts.dumps import DumpFrame
-from cavefrag.progress import ThermoProgress
+from cavefrag.liggghts.decks import render_template, write_deck
+from cavefrag.liggghts.dumps import DumpFrame, iter_binary_dump, iter_text_dump
+from cavefrag.liggghts.runner import LiggghtsError, check_inserted, run_liggghts
 from cavefrag.shear_cell.history import ShearHistory, shear_history
 from cavefrag.shear_cell.setup import (
     ATOM_COLUMNS,
@@ -78,8 +80,6 @@ def run_compaction(
     step the restart holds, holds used, wall time and atom-steps per second. Raises
     :class:`CompactionError` with σ_N and the gap when the sample is not steady after the holds.
     """
-    from cavefrag.liggghts.decks import render_template, write_deck
-    from cavefrag.liggghts.runner import check_inserted, run_liggghts
 
     workdir, log_path = Path(workdir), Path(log_path)
     deck = write_deck(
@@ -130,8 +130,6 @@ def run_compaction(
 
 
 def _restart_step(result) -> int:
-    from cavefrag.liggghts.runner import LiggghtsError
-
     if "restart_step" not in result.marks:
         raise LiggghtsError(f"no 'CAVEFRAG restart_step' line in {result.log_path}")
     return int(float(result.marks["restart_step"]))
@@ -167,8 +165,6 @@ def run_shear(
     ranks: int = 1,
 ):
     """Resume ``compacted.restart`` in ``workdir`` and shear to ``strain_target``; dumps go to ``post/``."""
-    from cavefrag.liggghts.decks import render_template, write_deck
-    from cavefrag.liggghts.runner import run_liggghts
 
     workdir = Path(workdir)
     values = deck_values(setup, sigma_n_pa, SHEAR_FILES, setup.shear_steps(gap_m))
@@ -197,7 +193,6 @@ def read_shear_frames(workdir: str | Path) -> tuple[Iterator[DumpFrame], Iterato
     The deck that wrote the dumps (``shear.in``) must list the columns the readers assume (checked
     now). The frames come lazily, in file order, each read when its iterator reaches it (one frame of
     each dump in memory; DESIGN §12): ``list()`` them to keep them all."""
-    from cavefrag.liggghts.dumps import iter_binary_dump, iter_text_dump
 
     workdir = Path(workdir)
     check_dump_columns((workdir / SHEAR_DECK).read_text())

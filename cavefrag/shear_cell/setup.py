@@ -13,7 +13,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
-from cavefrag.constants import STANDARD_GRAVITY_M_S2
+from cavefrag.core.constants import STANDARD_GRAVITY_M_S2
 from cavefrag.liggghts.contact import CONTACT_MODELS, ContactLaw
 from cavefrag.liggghts.decks import Choice, DeckPath, Identifiers, SlotValue
 from cavefrag.liggghts.timestep import (

@@ -18,7 +18,7 @@ import pandas as pd
 from numpy.typing import ArrayLike
 
 from cavefrag.comminution import psd
-from cavefrag.config_checks import check_size_class_count
+from cavefrag.comminution.checks import check_size_class_count
 from cavefrag.hybrid.products import CaveMaterial, ElementLoading
 from cavefrag.hybrid.windows import window_products
 from cavefrag.studies.speed_accuracy import PSD_ERRORS, worst_window_errors

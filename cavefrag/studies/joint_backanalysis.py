@@ -36,8 +36,8 @@ from numpy.typing import NDArray
 from scipy import interpolate, stats
 
 from cavefrag.comminution import psd
+from cavefrag.core.stages import CAVE_STAGES
 from cavefrag.hybrid import sieving_error
-from cavefrag.hybrid.products import CAVE_STAGES
 from cavefrag.hybrid.sieving_error import (
     ar1_quadratic_forms,
     interpolation_operator,

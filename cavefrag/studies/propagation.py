@@ -34,6 +34,7 @@ from cavefrag.comminution.compression import (
     fractal_limit,
     predicted_relative_breakage,
     shift_weight,
+    void_ratio_from_porosity,
 )
 from cavefrag.comminution.energy import (
     bulk_density,
@@ -41,8 +42,8 @@ from cavefrag.comminution.energy import (
     shear_energy_density,
     specific_from_density,
 )
-from cavefrag.config_checks import PRIMARY_STAGE, SAG_FEED_STAGE, void_ratio_from_porosity
-from cavefrag.hybrid.products import CAVE_STAGES, CaveMaterial, ElementEnergies, ElementLoading, loading_bins
+from cavefrag.core.stages import CAVE_STAGES, PRIMARY_STAGE, SAG_FEED_STAGE
+from cavefrag.hybrid.products import CaveMaterial, ElementEnergies, ElementLoading, loading_bins
 from cavefrag.hybrid.windows import LoadingPairs
 from cavefrag.studies.uncertain_inputs import A_TIMES_B_KEY, XI_KEY, InputSamples
 

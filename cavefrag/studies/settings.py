@@ -15,6 +15,11 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any, Literal
 
+from cavefrag.cave.checks import check_cave_sector
+from cavefrag.comminution.checks import check_size_class_count
+from cavefrag.core.schema import load_schema
+from cavefrag.shear_cell.setup import ShearCellSetup, dem_params
+
 STUDIES = ("shear_cell", "cave", "comminution")
 
 
@@ -160,10 +165,6 @@ def check_study_settings(cfg: Mapping[str, Any]) -> None:
     times, drawbell geometry, the cave's memory estimate, size-class count). Raises ValueError
     naming the setting."""
     import jsonschema
-
-    from cavefrag.config import load_schema
-    from cavefrag.config_checks import check_cave_sector, check_size_class_count
-    from cavefrag.shear_cell.setup import ShearCellSetup, dem_params
 
     sector_schema = load_schema()["properties"]["cave"]["properties"]["sector"]
     sector_schema = {k: v for k, v in sector_schema.items() if k != "default"}

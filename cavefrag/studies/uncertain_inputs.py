@@ -24,7 +24,8 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy import stats
 
-from cavefrag.config_checks import key_value
+from cavefrag.core.errors import key_value
+from cavefrag.core.schema import load_schema
 from cavefrag.shear_cell.study import cave_xi_b
 
 MASS_OUTSIDE_TOLERANCE = 1e-6
@@ -544,7 +545,6 @@ def correlation_matrix(
 
 def check_uncertainty(config: Mapping[str, Any]) -> None:
     """Validation of the ``uncertainty`` section (called from :func:`cavefrag.config.check_semantics`)."""
-    from cavefrag.config import load_schema
 
     section = config["uncertainty"]
     base = section["samples"]

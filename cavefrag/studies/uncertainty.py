@@ -19,8 +19,8 @@ from numpy.typing import NDArray
 
 from cavefrag.comminution import psd
 from cavefrag.comminution.psd import SizeGrid
-from cavefrag.config import load_schema
-from cavefrag.config_checks import SAG_FEED_STAGE
+from cavefrag.core.schema import load_schema
+from cavefrag.core.stages import SAG_FEED_STAGE
 from cavefrag.hybrid.prediction import DrawnSector
 from cavefrag.hybrid.products import nominal_loading
 from cavefrag.hybrid.windows import element_loading, shear_efficiency

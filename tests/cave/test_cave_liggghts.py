@@ -22,7 +22,7 @@ from cavefrag.cave.stress import element_stress_pa
 from cavefrag.cave.zones import ZoneThresholds
 from cavefrag.comminution import psd
 from cavefrag.config import load_config
-from cavefrag.constants import STANDARD_GRAVITY_M_S2
+from cavefrag.core.constants import STANDARD_GRAVITY_M_S2
 from cavefrag.hybrid.backanalysis import fit_xi, synthetic_measured
 from cavefrag.hybrid.prediction import DrawnSector
 from cavefrag.hybrid.products import CaveMaterial, cave_products, specific_energies

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from cavefrag.cave.energy_check import shear_work_against_gravity
-from cavefrag.constants import STANDARD_GRAVITY_M_S2
+from cavefrag.core.constants import STANDARD_GRAVITY_M_S2
 
 
 def table(stress_gamma_pa):

@@ -15,7 +15,8 @@ from cavefrag.cave.deck import layer_size
 from cavefrag.cave.draw_log import read_draw_log
 from cavefrag.cave.runs import run_draw, run_settle
 from cavefrag.cave.setup import CaveSetup, draw_params, settle_params
-from cavefrag.config import load_config, load_schema
+from cavefrag.config import load_config
+from cavefrag.core.schema import load_schema
 
 pytestmark = pytest.mark.liggghts
 REPO = Path(__file__).resolve().parents[2]

@@ -79,6 +79,36 @@ def test_the_dem_keys_hold_the_rank_count_and_the_deck_text(tmp_path, monkeypatc
     assert cave_setup.CaveDemKeys.from_config(cfg).settle_hash != settle
 
 
+def test_deck_key_ignores_where_names_are_imported_from(tmp_path, monkeypatch):
+    """Moving an import (a layout change) keeps the DEM key; a change of the code that writes the deck
+    re-keys it."""
+    from cavefrag.cave import setup as cave_setup
+
+    deck_py = next(p for p in cave_setup.DECK_SOURCES if p.name == "deck.py")
+    index = cave_setup.DECK_SOURCES.index(deck_py)
+    before = cave_setup.deck_fingerprint()
+    text = deck_py.read_text()
+    first_import = next(
+        line for line in text.splitlines() if line.startswith("from cavefrag.") and not line.endswith("(")
+    )
+
+    def fingerprint_with(edited_text):
+        edited = tmp_path / "deck.py"
+        edited.write_text(edited_text)
+        sources = list(cave_setup.DECK_SOURCES)
+        sources[index] = edited
+        monkeypatch.setattr(cave_setup, "DECK_SOURCES", tuple(sources))
+        return cave_setup.deck_fingerprint()
+
+    moved = text.replace(first_import + "\n", "").replace(
+        "from __future__ import annotations\n", "from __future__ import annotations\n\n" + first_import + "\n"
+    )
+    assert moved != text and fingerprint_with(moved) == before
+    multi_line = text.replace(first_import, first_import.replace(" import ", " import (\n    ") + ",\n)")
+    assert fingerprint_with(multi_line) == before
+    assert fingerprint_with(text + "\nEXTRA_SLOT = 1\n") != before
+
+
 def test_energy_frames_must_divide_the_event():
     """The energy budget closes at every extraction event, so a frame must fall on each."""
     cfg = load_config(REPO / "config" / "config.yaml")

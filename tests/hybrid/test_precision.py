@@ -8,16 +8,15 @@ import numpy as np
 import pytest
 
 from cavefrag.comminution.psd import SQRT2
+from cavefrag.core.rounding import honest_round, significant
 from cavefrag.hybrid.precision import (
     DRAW_SPEED_ERROR,
     SIZE_GRID_ERROR,
     batch_error,
     batch_windows,
     figure_error,
-    honest_round,
     p80_text,
     rounded,
-    significant,
     size_grid_error,
 )
 from cavefrag.hybrid.windows import Window

@@ -13,7 +13,7 @@ from typing import Any
 import jsonschema
 import yaml
 
-from cavefrag.config import load_schema
+from cavefrag.core.schema import load_schema
 from cavefrag.shear_cell.setup import ShearCellSetup, dem_params
 
 REPO = Path(__file__).resolve().parents[2]

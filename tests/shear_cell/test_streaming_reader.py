@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 from numpy.typing import NDArray
 
-from cavefrag.constants import STANDARD_GRAVITY_M_S2
+from cavefrag.core.constants import STANDARD_GRAVITY_M_S2
 from cavefrag.liggghts.ave_time import read_ave_time
 from cavefrag.liggghts.dumps import DumpFrame, read_binary_dump, read_text_dump
 from cavefrag.shear_cell.history import ShearHistory, shear_history

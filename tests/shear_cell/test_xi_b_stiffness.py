@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 import yaml
 
-from cavefrag.config import load_schema
+from cavefrag.core.schema import load_schema
 from cavefrag.shear_cell import attrition, lab
 from cavefrag.shear_cell.breakage_calibration import LabMaterial, calibrate_xi
 from cavefrag.shear_cell.runs import read_shear_run, run_compaction, run_shear

@@ -12,8 +12,9 @@ import pytest
 import yaml
 
 from cavefrag.comminution import psd
-from cavefrag.config import load_schema, validate_config
-from cavefrag.config_checks import void_ratio_from_porosity
+from cavefrag.comminution.compression import void_ratio_from_porosity
+from cavefrag.config import validate_config
+from cavefrag.core.schema import load_schema
 from cavefrag.hybrid.backanalysis import fit_xi, predicted_passing_at, synthetic_measured
 from cavefrag.hybrid.measured import MeasuredPSD
 from cavefrag.hybrid.products import ElementLoading

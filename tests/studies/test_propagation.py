@@ -14,9 +14,11 @@ import yaml
 from cavefrag.comminution import psd
 from cavefrag.comminution.breakage import OreBreakage
 from cavefrag.comminution.circuit import build_flowsheet, run_flowsheet
-from cavefrag.config import load_schema, validate_config
-from cavefrag.config_checks import void_ratio_from_porosity
-from cavefrag.hybrid.products import CAVE_STAGES, CaveMaterial, ElementLoading
+from cavefrag.comminution.compression import void_ratio_from_porosity
+from cavefrag.config import validate_config
+from cavefrag.core.schema import load_schema
+from cavefrag.core.stages import CAVE_STAGES
+from cavefrag.hybrid.products import CaveMaterial, ElementLoading
 from cavefrag.hybrid.windows import window_products
 from cavefrag.studies.propagation import DrawnElements, SampledModel, propagate
 from cavefrag.studies.uncertain_inputs import correlation_matrix, resolve_inputs, sample_inputs

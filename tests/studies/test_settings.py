@@ -7,7 +7,8 @@ import copy
 
 import pytest
 
-from cavefrag.config import ConfigError, config_hash, load_config, validate_config
+from cavefrag.config import ConfigError, load_config, validate_config
+from cavefrag.core.hashing import config_hash
 from cavefrag.shear_cell.setup import dem_params
 from cavefrag.studies.settings import KNOBS, STUDIES, apply_setting, study_base, study_settings
 

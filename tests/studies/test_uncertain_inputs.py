@@ -11,7 +11,8 @@ import pytest
 import yaml
 from scipy import stats
 
-from cavefrag.config import ConfigError, load_schema, validate_config
+from cavefrag.config import ConfigError, validate_config
+from cavefrag.core.schema import load_schema
 from cavefrag.studies.uncertain_inputs import (
     MASS_OUTSIDE_TOLERANCE,
     correlation_matrix,

@@ -1,9 +1,11 @@
 # Config validation and the names and paths every rule shares.
 from cavefrag.cave.isolated_draw import isolated_draw_params
 from cavefrag.cave.setup import CaveDemKeys, CaveSetup, deck_fingerprint
-from cavefrag.config import config_hash, validate_workflow_config
-from cavefrag.config_checks import PRIMARY_STAGE, SAG_FEED_STAGE, fit_with_keys, measured_campaigns
-from cavefrag.hybrid.products import CAVE_STAGES
+from cavefrag.core.hashing import config_hash
+from cavefrag.config import validate_workflow_config
+from cavefrag.core.stages import PRIMARY_STAGE, SAG_FEED_STAGE
+from cavefrag.hybrid.checks import fit_with_keys, measured_campaigns
+from cavefrag.core.stages import CAVE_STAGES
 from cavefrag.hybrid.windows import reporting_windows
 from cavefrag.shear_cell.runs import expected_read_memory_mb
 from cavefrag.shear_cell.setup import ShearCellSetup, dem_params

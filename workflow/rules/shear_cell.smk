@@ -1,5 +1,5 @@
 # Annular shear cell (paper §3): compaction per σ_N -> shear run -> slip work -> attrition fits.
-from cavefrag.config import config_hash
+from cavefrag.core.hashing import config_hash
 from cavefrag.shear_cell.lab import reference_lab_data_path
 from cavefrag.shear_cell.setup import dem_params
 from cavefrag.shear_cell.study import shear_stresses_pa

@@ -1,11 +1,11 @@
 """Attrition fits of both shear-cell studies, ω̂ and ξ_B (paper §3.3)."""
 
+from cavefrag.core.files import file_record, write_json
+from cavefrag.core.logsetup import log_to
 from cavefrag.liggghts.history import read_history
-from cavefrag.logsetup import log_to
 from cavefrag.shear_cell import lab
 from cavefrag.shear_cell.breakage_calibration import LabMaterial
 from cavefrag.shear_cell.study import StudyRun, fit_table, xi_b_summary
-from cavefrag.tables import file_record, write_json
 
 log = log_to(snakemake.log[0])
 studies = snakemake.params.studies

@@ -11,8 +11,8 @@ from cavefrag.cave.elements import build_histories, inertial_numbers
 from cavefrag.cave.energy_check import shear_work_against_gravity
 from cavefrag.cave.setup import CaveSetup
 from cavefrag.cave.zones import ZoneThresholds
-from cavefrag.logsetup import log_to
-from cavefrag.tables import write_json
+from cavefrag.core.files import write_json
+from cavefrag.core.logsetup import log_to
 
 log = log_to(snakemake.log[0])
 setup = CaveSetup.from_config(snakemake.params.settle, snakemake.params.draw)

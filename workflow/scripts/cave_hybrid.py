@@ -6,12 +6,14 @@ from pathlib import Path
 import pandas as pd
 
 from cavefrag.comminution.energy import kwh_per_t_from_j_per_kg
+from cavefrag.comminution.psd_table import read_psd_csv, write_psd_csv
+from cavefrag.core.files import write_dataframe_csv, write_json
+from cavefrag.core.logsetup import log_to
+from cavefrag.core.stages import CAVE_STAGES
 from cavefrag.hybrid.precision import BATCHES, batch_windows
 from cavefrag.hybrid.prediction import DrawnSector, drawn_mass_check
-from cavefrag.hybrid.products import CAVE_STAGES, CaveMaterial, specific_energies
+from cavefrag.hybrid.products import CaveMaterial, specific_energies
 from cavefrag.hybrid.windows import element_loading, shear_efficiency
-from cavefrag.logsetup import log_to
-from cavefrag.tables import read_psd_csv, write_dataframe_csv, write_json, write_psd_csv
 
 log = log_to(snakemake.log[0])
 cfg = {"mine": snakemake.params.mine, "ore": snakemake.params.ore, "cave": snakemake.params.cave}

@@ -5,9 +5,9 @@ from pathlib import Path
 from cavefrag.cave.isolated_draw import measure, read_frames
 from cavefrag.cave.runs import run_draw, run_settle
 from cavefrag.cave.setup import CaveSetup
+from cavefrag.core.files import write_json
+from cavefrag.core.logsetup import log_to
 from cavefrag.liggghts.runner import job_launch, mpi_launcher
-from cavefrag.logsetup import log_to
-from cavefrag.tables import write_json
 
 log = log_to(snakemake.log[0])
 params = snakemake.params.isolated

@@ -2,15 +2,11 @@
 
 from cavefrag.comminution.compression import predicted_relative_breakage, relative_breakage
 from cavefrag.comminution.energy import kwh_per_t_from_j_per_kg
-from cavefrag.hybrid.products import (
-    CAVE_STAGES,
-    CaveMaterial,
-    cave_products,
-    nominal_loading,
-    specific_energies,
-)
-from cavefrag.logsetup import log_to
-from cavefrag.tables import read_psd_csv, write_json, write_psd_csv
+from cavefrag.comminution.psd_table import read_psd_csv, write_psd_csv
+from cavefrag.core.files import write_json
+from cavefrag.core.logsetup import log_to
+from cavefrag.core.stages import CAVE_STAGES
+from cavefrag.hybrid.products import CaveMaterial, cave_products, nominal_loading, specific_energies
 
 log = log_to(snakemake.log[0])
 cfg = {"mine": snakemake.params.mine, "ore": snakemake.params.ore, "cave": snakemake.params.cave}

@@ -12,10 +12,10 @@ from cavefrag.cave.setup import CaveSetup
 from cavefrag.cave.zones import ZONES
 from cavefrag.charts.imz import imz_width_chart
 from cavefrag.comminution import psd
-from cavefrag.comminution.compression import HardinParameters
-from cavefrag.config_checks import void_ratio_from_porosity
-from cavefrag.logsetup import log_to
-from cavefrag.tables import read_psd_csv, write_json
+from cavefrag.comminution.compression import HardinParameters, void_ratio_from_porosity
+from cavefrag.comminution.psd_table import read_psd_csv
+from cavefrag.core.files import write_json
+from cavefrag.core.logsetup import log_to
 
 log = log_to(snakemake.log[0])
 calibration = json.loads(open(snakemake.input.calibration).read())

@@ -7,7 +7,7 @@ from cavefrag.cave.sections import floor_section, section_rows
 from cavefrag.cave.vtu import write_elements_vtu
 from cavefrag.cave.zones import ZONES
 from cavefrag.charts.sections import sector_section_chart
-from cavefrag.logsetup import log_to
+from cavefrag.core.logsetup import log_to
 
 log = log_to(snakemake.log[0])
 table = read_element_table(snakemake.input.histories)

@@ -5,15 +5,16 @@ from pathlib import Path
 
 import pandas as pd
 
-from cavefrag.cave_plots import Bands, cave_to_mill_dem_chart
+from cavefrag.charts.psd import Bands, cave_to_mill_dem_chart
 from cavefrag.comminution import psd
 from cavefrag.comminution.breakage import OreBreakage
 from cavefrag.comminution.circuit import build_flowsheet
+from cavefrag.comminution.psd_table import read_psd_csv
+from cavefrag.core.files import write_json
+from cavefrag.core.logsetup import log_to
 from cavefrag.hybrid.measured import read_measured_psd
 from cavefrag.hybrid.precision import error_record, p80_text, rounded, window_errors
-from cavefrag.logsetup import log_to
 from cavefrag.studies.uncertainty import band_label, read_bands
-from cavefrag.tables import read_psd_csv, write_json
 
 log = log_to(snakemake.log[0])
 windows, stages, oversize_m = snakemake.params.windows, snakemake.params.stages, snakemake.params.oversize_m

@@ -2,8 +2,8 @@
 
 from cavefrag.comminution.breakage import OreBreakage
 from cavefrag.comminution.circuit import build_flowsheet, run_flowsheet
-from cavefrag.logsetup import log_to
-from cavefrag.tables import read_psd_csv, write_psd_csv
+from cavefrag.comminution.psd_table import read_psd_csv, write_psd_csv
+from cavefrag.core.logsetup import log_to
 
 log = log_to(snakemake.log[0])
 grid, drawpoint = read_psd_csv(snakemake.input.drawpoint)

@@ -1,11 +1,11 @@
 """Fig.-6-like chart: primary PSD, each window's drawpoint PSD, measured sieving and the ξ = 1 curves."""
 
-from cavefrag.cave_plots import Bands, drawpoint_vs_time_chart
+from cavefrag.charts.psd import Bands, drawpoint_vs_time_chart
 from cavefrag.comminution import psd
+from cavefrag.comminution.psd_table import read_psd_csv
+from cavefrag.core.logsetup import log_to
 from cavefrag.hybrid.measured import read_measured_psd
-from cavefrag.logsetup import log_to
 from cavefrag.studies.uncertainty import band_label, read_bands
-from cavefrag.tables import read_psd_csv
 
 log = log_to(snakemake.log[0])
 grid, primary = read_psd_csv(snakemake.input.primary)

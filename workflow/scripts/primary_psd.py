@@ -1,8 +1,8 @@
 """Primary PSD on the configured sieve series."""
 
 from cavefrag.comminution.psd import grid_from_config, primary_from_config
-from cavefrag.logsetup import log_to
-from cavefrag.tables import write_psd_csv
+from cavefrag.comminution.psd_table import write_psd_csv
+from cavefrag.core.logsetup import log_to
 
 log = log_to(snakemake.log[0])
 grid = grid_from_config(snakemake.params.size_classes)

@@ -5,8 +5,8 @@ from pathlib import Path
 
 import pandas as pd
 
-from cavefrag.logsetup import log_to
-from cavefrag.plots import attrition_vs_strain_chart, stress_study_chart
+from cavefrag.charts.shear_cell import attrition_vs_strain_chart, stress_study_chart
+from cavefrag.core.logsetup import log_to
 from cavefrag.shear_cell import lab
 
 log = log_to(snakemake.log[0])

@@ -2,11 +2,11 @@
 
 from pathlib import Path
 
+from cavefrag.core.files import write_json
+from cavefrag.core.logsetup import log_to
 from cavefrag.liggghts.runner import job_launch, mpi_launcher
-from cavefrag.logsetup import log_to
 from cavefrag.shear_cell.runs import run_compaction
 from cavefrag.shear_cell.setup import ShearCellSetup
-from cavefrag.tables import write_json
 
 log = log_to(snakemake.log[0])
 setup = ShearCellSetup.from_config(snakemake.params.dem)

@@ -4,13 +4,13 @@ import json
 import shutil
 from pathlib import Path
 
+from cavefrag.core.files import write_json
+from cavefrag.core.logsetup import log_to
 from cavefrag.liggghts.history import write_history
 from cavefrag.liggghts.runner import job_launch, mpi_launcher
-from cavefrag.logsetup import log_to
 from cavefrag.shear_cell.history import history_datasets
 from cavefrag.shear_cell.runs import SERVO_TOLERANCE, check_shear_run, read_shear_run, run_shear, servo_error
 from cavefrag.shear_cell.setup import ShearCellSetup
-from cavefrag.tables import write_json
 
 log = log_to(snakemake.log[0])
 setup = ShearCellSetup.from_config(snakemake.params.dem)

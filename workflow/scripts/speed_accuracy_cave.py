@@ -3,13 +3,14 @@ knob's reference draw; the table (CSV) and the chart."""
 
 import time
 
+from cavefrag.comminution.psd_table import read_psd_csv
+from cavefrag.core.files import write_dataframe_csv
+from cavefrag.core.logsetup import log_to
 from cavefrag.hybrid.prediction import DrawnSector
 from cavefrag.hybrid.products import CaveMaterial
-from cavefrag.logsetup import log_to
 from cavefrag.studies.cave_study import cave_table
 from cavefrag.studies.settings import KNOBS
 from cavefrag.studies.speed_accuracy import annotate, benchmark_seconds, speed_accuracy_chart
-from cavefrag.tables import read_psd_csv, write_dataframe_csv
 
 log = log_to(snakemake.log[0])
 p = snakemake.params

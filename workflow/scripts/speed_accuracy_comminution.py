@@ -4,14 +4,15 @@ against the finest grid and one product per element; the table (CSV) and the cha
 import json
 from pathlib import Path
 
+from cavefrag.comminution.psd_table import read_psd_csv
+from cavefrag.core.files import write_dataframe_csv
+from cavefrag.core.logsetup import log_to
 from cavefrag.hybrid.prediction import DrawnSector
 from cavefrag.hybrid.products import CaveMaterial
 from cavefrag.hybrid.windows import element_loading, shear_efficiency
-from cavefrag.logsetup import log_to
 from cavefrag.studies.comminution_study import comminution_study
 from cavefrag.studies.settings import KNOBS
 from cavefrag.studies.speed_accuracy import annotate, speed_accuracy_chart
-from cavefrag.tables import read_psd_csv, write_dataframe_csv
 
 log = log_to(snakemake.log[0])
 p = snakemake.params

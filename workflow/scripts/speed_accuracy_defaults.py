@@ -3,9 +3,9 @@ setting within budget."""
 
 import pandas as pd
 
-from cavefrag.logsetup import log_to
+from cavefrag.core.files import write_dataframe_csv
+from cavefrag.core.logsetup import log_to
 from cavefrag.studies.speed_accuracy import defaults_table
-from cavefrag.tables import write_dataframe_csv
 
 log = log_to(snakemake.log[0])
 tables = {path.rsplit("/", 1)[-1].removesuffix(".csv"): pd.read_csv(path) for path in snakemake.input.tables}

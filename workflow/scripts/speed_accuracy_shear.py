@@ -3,13 +3,13 @@ knob's reference run; the table (CSV) and the chart."""
 
 import pandas as pd
 
+from cavefrag.core.files import write_dataframe_csv
+from cavefrag.core.logsetup import log_to
 from cavefrag.liggghts.history import read_history
-from cavefrag.logsetup import log_to
 from cavefrag.shear_cell.study import StudyRun
 from cavefrag.studies.settings import KNOBS
 from cavefrag.studies.shear_study import shear_metrics, shear_table
 from cavefrag.studies.speed_accuracy import annotate, benchmark_seconds, speed_accuracy_chart
-from cavefrag.tables import write_dataframe_csv
 
 log = log_to(snakemake.log[0])
 p = snakemake.params

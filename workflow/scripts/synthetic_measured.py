@@ -1,11 +1,11 @@
 """A SYNTHETIC measured drawpoint sieving per window: the hybrid prediction at a stated ξ plus noise,
 made with the discrepancies the config names (a biased primary, resampled elements, correlated noise)."""
 
+from cavefrag.comminution.psd_table import read_psd_csv
+from cavefrag.core.logsetup import log_to
 from cavefrag.hybrid.measured import write_measured_psd
 from cavefrag.hybrid.prediction import DrawnSector
 from cavefrag.hybrid.synthetic import synthetic_sieving
-from cavefrag.logsetup import log_to
-from cavefrag.tables import read_psd_csv
 
 log = log_to(snakemake.log[0])
 cfg = {"mine": snakemake.params.mine, "ore": snakemake.params.ore, "cave": snakemake.params.cave}

@@ -6,10 +6,12 @@ from pathlib import Path
 
 import numpy as np
 
-from cavefrag.cave_plots import sensitivity_chart
+from cavefrag.charts.sensitivity import sensitivity_chart
 from cavefrag.comminution import psd
-from cavefrag.logsetup import log_to
-from cavefrag.progress import Progress
+from cavefrag.comminution.psd_table import read_psd_csv
+from cavefrag.core.files import write_dataframe_csv, write_json
+from cavefrag.core.logsetup import log_to
+from cavefrag.core.progress import Progress
 from cavefrag.studies.propagation import propagate
 from cavefrag.studies.uncertainty import (
     SENSITIVITY_OUTPUTS,
@@ -21,7 +23,6 @@ from cavefrag.studies.uncertainty import (
     statistics_table,
     summary_record,
 )
-from cavefrag.tables import read_psd_csv, write_dataframe_csv, write_json
 
 log = log_to(snakemake.log[0])
 params, given = snakemake.params, snakemake.input

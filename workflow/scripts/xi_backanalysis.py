@@ -7,9 +7,10 @@ import time
 from pathlib import Path
 
 from cavefrag.charts.backanalysis import xi_posterior_chart
+from cavefrag.core.files import file_record, write_json
+from cavefrag.core.logsetup import log_to
 from cavefrag.hybrid.backanalysis import fit_xi
 from cavefrag.hybrid.measured import read_measured_psd
-from cavefrag.logsetup import log_to
 from cavefrag.studies.joint_backanalysis import (
     Campaign,
     PredictionGrid,
@@ -17,7 +18,6 @@ from cavefrag.studies.joint_backanalysis import (
     least_squares_predictor,
 )
 from cavefrag.studies.uncertainty import UncertaintyStudy, model_config
-from cavefrag.tables import file_record, write_json
 
 log = log_to(snakemake.log[0])
 params, given = snakemake.params, snakemake.input

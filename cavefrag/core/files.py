@@ -1,4 +1,4 @@
-"""Reading and writing the project's tables (PSD CSVs, JSON summaries), atomically."""
+"""Writing the project's files atomically (JSON, YAML, CSV tables) and naming an input file in an output."""
 
 from __future__ import annotations
 
@@ -10,34 +10,11 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import pandas as pd
 import yaml
 
-from cavefrag.comminution import psd
-
-PSD_COLUMNS = ("size_m", "retained", "passing")
-PACKAGE_DIR = Path(__file__).resolve().parent
-
-
-def write_psd_csv(path: str | Path, grid: psd.SizeGrid, retained: np.ndarray) -> None:
-    """Write one PSD as ``size_m, retained, passing`` (class upper size in m, fractions of mass)."""
-    checked = psd.check_psd(retained, f"PSD for {path}")
-    frame = pd.DataFrame(
-        {"size_m": grid.upper_m, "retained": checked, "passing": psd.passing(checked)},
-        columns=PSD_COLUMNS,
-    )
-    atomic_write_text(path, frame.to_csv(index=False, float_format="%.17g"))
-
-
-def read_psd_csv(path: str | Path) -> tuple[psd.SizeGrid, np.ndarray]:
-    """Read a PSD CSV written by :func:`write_psd_csv`; check columns and normalisation."""
-    frame = pd.read_csv(path)
-    missing = [c for c in PSD_COLUMNS if c not in frame.columns]
-    if missing:
-        raise ValueError(f"{path}: missing column(s) {missing}; expected {list(PSD_COLUMNS)}")
-    grid = psd.SizeGrid(frame["size_m"].to_numpy(float))
-    return grid, psd.check_psd(frame["retained"].to_numpy(float), str(path))
+PACKAGE_DIR = Path(__file__).resolve().parents[1]
+"""The ``cavefrag`` package folder (named ``package:cavefrag/…`` by :func:`file_record`)."""
 
 
 def write_json(path: str | Path, data: Mapping[str, Any]) -> None:

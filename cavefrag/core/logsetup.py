@@ -1,5 +1,5 @@
 """Logging set-up for workflow scripts: everything to the rule's log file, with timestamps; progress
-lines (:mod:`cavefrag.progress`) and warnings also to standard error, i.e. the Snakemake output."""
+lines (:mod:`cavefrag.core.progress`) and warnings also to standard error, i.e. the Snakemake output."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import logging
 import sys
 from pathlib import Path
 
-PROGRESS_LOGGER = "cavefrag.progress"
+PROGRESS_LOGGER = "cavefrag.core.progress"
 
 
 class _ProgressOrWarning(logging.Filter):

@@ -14,7 +14,7 @@ from typing import Any
 
 import yaml
 
-from cavefrag.textfiles import read_utf8
+from cavefrag.core.textfiles import read_utf8
 
 _MERGE_TAG = "tag:yaml.org,2002:merge"
 

@@ -1,6 +1,6 @@
 """Progress lines of long runs: done of total, rate and an estimated time to finish.
 
-Lines go to the ``cavefrag.progress`` logger, which :func:`cavefrag.logsetup.log_to` also sends to
+Lines go to the ``cavefrag.core.progress`` logger, which :func:`cavefrag.core.logsetup.log_to` also sends to
 standard error, so that they show in the normal ``snakemake`` / ``make run`` output as well as in
 the rule's log.
 """
@@ -12,7 +12,7 @@ import math
 import time
 from collections.abc import Callable
 
-LOG = logging.getLogger("cavefrag.progress")  # cavefrag.logsetup.PROGRESS_LOGGER
+LOG = logging.getLogger("cavefrag.core.progress")  # cavefrag.core.logsetup.PROGRESS_LOGGER
 
 
 def format_duration(seconds: float) -> str:

@@ -1,7 +1,7 @@
-"""Charts of the cave sector and the hybrid method (paper Figs. 6 and 7, sections, sensitivity).
+"""PSD charts of the cave and the hybrid method (paper Figs. 6 and 7) with their bands.
 
-Same style as :mod:`cavefrag.plots`: matplotlib Agg, one function per figure, units on every axis.
-The code is SI inside; PSD charts show sizes in mm (converted here) on a log axis and cumulative
+The style of every chart in :mod:`cavefrag.charts`: matplotlib Agg, one function per figure, units on
+every axis. The code is SI inside; PSD charts show sizes in mm (converted here) on a log axis and cumulative
 passing in % (given here as fractions 0–1). Every function writes a PNG at ``path`` (creating the
 parent folder), closes its figure, returns the path and raises ``ValueError`` naming the offending
 argument on bad input (mismatched lengths, empty data, non-finite values).
@@ -23,10 +23,10 @@ import numpy as np
 from matplotlib.figure import Figure
 from numpy.typing import ArrayLike, NDArray
 
+from cavefrag.charts.common import MM_PER_M
 from cavefrag.charts.common import save_png as _save
 from cavefrag.charts.common import text_label as _label
 from cavefrag.charts.common import vector as _vector
-from cavefrag.plots import MM_PER_M
 
 PSD_FIGSIZE = (8.0, 5.5)
 """Inches; with :data:`DPI` a PSD chart is 1200 × 825 pixels."""
@@ -39,7 +39,6 @@ __all__ = [
     "Bands",
     "cave_to_mill_dem_chart",
     "drawpoint_vs_time_chart",
-    "sensitivity_chart",
 ]
 
 
@@ -141,54 +140,6 @@ def _shade(
             size_mm, 100.0 * pair[0], 100.0 * pair[1], color=colour, alpha=0.22, lw=0, label=label
         )
         labelled = True
-
-
-def sensitivity_chart(table: Any, path: str | Path, *, title: str = "") -> Path:
-    """Sobol first-order (S1) and total (ST) indices with their confidence intervals, one panel per
-    forecast (``table``: the rows of :func:`cavefrag.studies.uncertainty.sensitivity_table`)."""
-    groups = list(table.groupby(["stage", "statistic"], sort=False))
-    if not groups:
-        raise ValueError("the sensitivity table is empty")
-    names = {
-        "p80_m": "P80",
-        "p50_m": "P50",
-        "percent_below_1mm": "% < 1 mm",
-        "percent_oversize": "% oversize",
-    }
-    height = 1.0 + 0.32 * max(len(g) for _, g in groups)
-    fig, axes = plt.subplots(
-        1, len(groups), figsize=(4.2 * len(groups), height), sharey=True, constrained_layout=True
-    )
-    axes = np.atleast_1d(axes)
-    order = groups[0][1].sort_values("ST")["label"].tolist()
-    for ax, ((stage, statistic), rows) in zip(axes, groups, strict=True):
-        rows = rows.set_index("label").loc[order]
-        y = np.arange(len(order))
-        ax.barh(
-            y + 0.2, rows["ST"], height=0.38, xerr=rows["ST_conf"], color="C0", label="total ST", capsize=2
-        )
-        ax.barh(
-            y - 0.2,
-            rows["S1"],
-            height=0.38,
-            xerr=rows["S1_conf"],
-            color="C1",
-            label="first-order S1",
-            capsize=2,
-        )
-        ax.set_yticks(y, order)
-        ax.set_xlim(left=min(0.0, float(np.nanmin(rows["S1"] - rows["S1_conf"]))))
-        window = rows["window"].iloc[0]
-        ax.set_title(
-            f"{stage.replace('_', ' ')} {names.get(statistic, statistic)}, {window}", fontsize="medium"
-        )
-        ax.set_xlabel("Sobol index (share of the variance, -)")
-        ax.axvline(0.0, color="black", lw=0.8)
-        ax.grid(True, axis="x", alpha=0.3)
-    axes[0].legend(loc="lower right", fontsize="small")
-    if title:
-        fig.suptitle(title)
-    return _save(fig, path)
 
 
 # -- Fig. 6: drawpoint PSDs over time ----------------------------------------------------------------
