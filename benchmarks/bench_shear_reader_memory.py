@@ -10,7 +10,7 @@ reading runs in a fresh subprocess that only imports and reads; it reports its r
 the imports (the baseline) and its peak resident memory while reading (VmHWM, reset after the
 imports; ``ru_maxrss`` as well). "list" is the old path (frozen copy below, checks left out: every
 frame of both dumps in lists, then dicts of all frames), "stream" is ``read_shear_run`` (one atom and
-one contact frame at a time, DESIGN §12). The two histories are checked to be identical (SHA-256 of
+one contact frame at a time, docs/design.md §12). The two histories are checked to be identical (SHA-256 of
 every array). The streaming peak above the baseline is fitted as the history arrays (slip_work_j:
 8 B per particle-sample) plus a fixed, a per-particle (per-frame) and a per-sample term, and
 extrapolated to the largest shear run of ``config/speed_accuracy_as_run.yaml``. Writes

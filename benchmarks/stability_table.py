@@ -1,4 +1,4 @@
-"""Stability where the methods fail (issue 8 item 3, DESIGN §10): every failure mode run directly.
+"""Stability where the methods fail (issue 8 item 3, docs/design.md §10): every failure mode run directly.
 
     .venv/bin/python benchmarks/stability_table.py
 

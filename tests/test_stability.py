@@ -1,4 +1,4 @@
-"""Stability where the methods fail (issue 8 item 3, DESIGN §10): each failure mode is refused with a
+"""Stability where the methods fail (issue 8 item 3, docs/design.md §10): each failure mode is refused with a
 one-line error naming the value, or flagged in the output, never a silent wrong number.
 
 The DEM cases (a forced timestep blow-up of the cave, a hung-up drawpoint) are real LIGGGHTS runs in

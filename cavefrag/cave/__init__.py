@@ -1,1 +1,1 @@
-"""Cave sector (paper §4, DESIGN §7): the DEM scene, its draw log and the element histories."""
+"""Cave sector (paper §4, docs/design.md §7): the DEM scene, its draw log and the element histories."""

@@ -1,4 +1,4 @@
-"""From a finished draw to element histories and the loading of every drawn element (DESIGN §7, §9).
+"""From a finished draw to element histories and the loading of every drawn element (docs/design.md §7, §9).
 
 The stress of an element is its ``stress/atom`` over its share of the bulk volume V_i/φ, with φ the
 solid fraction *measured* in the settled column (the DEM packs looser than the mine's bulk porosity

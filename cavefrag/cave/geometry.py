@@ -1,4 +1,4 @@
-"""Sector geometry (DESIGN §7): a grid of drawbells under a caved column, as triangle meshes (m).
+"""Sector geometry (docs/design.md §7): a grid of drawbells under a caved column, as triangle meshes (m).
 
 Drawpoint (i, j) sits at the centre of its cell ``[i Sx, (i+1) Sx] × [j Sy, (j+1) Sy]``. Its drawbell is
 an inverted frustum from the cell, less a flat apex-pillar strip of width ``m`` along its edges, at ``z

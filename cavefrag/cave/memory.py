@@ -1,4 +1,4 @@
-"""Memory a cave run needs, estimated from the config before anything is allocated (DESIGN §10).
+"""Memory a cave run needs, estimated from the config before anything is allocated (docs/design.md §10).
 
 Three parts, summed because Snakemake may run them at once (``--cores`` > 1):
 

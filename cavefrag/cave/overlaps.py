@@ -1,4 +1,4 @@
-"""How deep the linear contacts of the cave draw overlap (DESIGN §7): the record of whether K_n suits
+"""How deep the linear contacts of the cave draw overlap (docs/design.md §7): the record of whether K_n suits
 the mine's stresses.
 
 A linear spring carries a force F with an overlap δ = F / K_n, so a deep column loads soft elements

@@ -5,7 +5,7 @@ a fill depend on the rank count (the default sector held 8316 elements on 1 rank
 CI sector 594 and 444 of 792) and on how many random trials succeed ("Less insertions than
 requested"). Here the positions are made once, independent of the decomposition, and the deck reads
 them with ``read_data FILE add``, which gives each element to the rank that owns its position and
-keeps the file's IDs (DESIGN §7, Reproducibility):
+keeps the file's IDs (docs/design.md §7, Reproducibility):
 
 * :func:`random_packing`: random sequential addition in a :class:`Slab` (periodic along x and y, or
   a largest radius off the walls) to solid fraction :data:`RANDOM_FILL_FRACTION`, half the elements

@@ -1,4 +1,4 @@
-"""Cave-sector runs in LIGGGHTS (DESIGN §7): settle the column, then draw it by the schedule.
+"""Cave-sector runs in LIGGGHTS (docs/design.md §7): settle the column, then draw it by the schedule.
 
 ``run_settle`` builds the meshes, fills the sector, settles it and checks that it is at rest (the deck
 adds damped + undamped quarters, up to ``SETTLE_EXTENSIONS``, while the column still moves): at the

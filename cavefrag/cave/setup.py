@@ -1,4 +1,4 @@
-"""Cave-sector DEM parameters (DESIGN §7) and the slot values of ``liggghts_inputs/cave_sector.in``.
+"""Cave-sector DEM parameters (docs/design.md §7) and the slot values of ``liggghts_inputs/cave_sector.in``.
 
 The spheres are *material elements* (radius ~1–2 m), not rock fragments: each carries the mine's
 PSD as a sub-grid property and the DEM only gives it a path, stresses and strains. Contacts are

@@ -1,1 +1,2 @@
-"""Comminution models (DESIGN §8): PSDs, JK breakage, energies, Hardin compression, circuit devices."""
+"""Comminution models (docs/design.md §8): PSDs, JK breakage, energies, Hardin compression,
+circuit devices."""

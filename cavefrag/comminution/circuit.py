@@ -1,4 +1,4 @@
-"""Handling-circuit flowsheet: devices built from config and run in order (DESIGN §8).
+"""Handling-circuit flowsheet: devices built from config and run in order (docs/design.md §8).
 
 The device models are in :mod:`cavefrag.comminution.devices`; this module turns the config's ordered
 ``circuit.devices`` list into device objects and runs a PSD through them, checking mass at every step.

@@ -1,7 +1,7 @@
 """Comminution energies (paper eqs. 5 and 6) and the one place for energy unit conversions.
 
 SI inside: energy densities in J/m³ (= Pa), specific energies in J/kg. kWh/t appears only at the
-edge, for the JK breakage parameters (DESIGN §8).
+edge, for the JK breakage parameters (docs/design.md §8).
 """
 
 from __future__ import annotations

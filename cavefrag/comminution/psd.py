@@ -1,6 +1,6 @@
 """Size classes and particle-size distributions (PSDs).
 
-Conventions (DESIGN §8), SI inside (sizes in metres):
+Conventions (docs/design.md §8), SI inside (sizes in metres):
 
 * A :class:`SizeGrid` is a descending list of class *upper* boundaries ``upper_m`` (sieve apertures).
   Class ``i`` holds material passing ``upper_m[i]`` and retained on ``upper_m[i + 1]``; the last class

@@ -4,7 +4,7 @@ A template is LIGGGHTS input text with named slots ``{{name}}`` and sections: a 
 ``#@section NAME`` starts a section, ``#@include NAME`` pastes another section in, and the lines
 between ``#@for ROW in NAME`` and ``#@end`` are repeated once per row of the :class:`Records` value
 ``NAME``, with ``{{ROW.field}}`` taking that row's field (for a variable number of drawpoints, say;
-loops may nest). Slots are filled only with checked values (DESIGN §11; LIGGGHTS has a ``shell``
+loops may nest). Slots are filled only with checked values (docs/design.md §11; LIGGGHTS has a ``shell``
 command):
 
 * ``int`` and ``float`` (finite; ``bool`` is refused), written in full precision;

@@ -37,7 +37,7 @@ the pandas C parser (single-space separated as LIGGGHTS writes it; any whitespac
 :func:`read_text_dump` reads a text file whole and parses the blocks of consecutive frames with the same
 columns in one call; a binary file is read frame by frame, each rank's chunk straight into an array.
 
-Streaming (DESIGN §12): :func:`iter_text_dump`, :func:`iter_binary_dump` and :func:`iter_dump_file`
+Streaming (docs/design.md §12): :func:`iter_text_dump`, :func:`iter_binary_dump` and :func:`iter_dump_file`
 return the same frames lazily, reading the file as the iterator advances, so a reader that keeps only
 what it needs of each frame holds one frame in memory at a time, however long the run; the ``read_*``
 functions return lists of all frames.

@@ -1,6 +1,6 @@
 """Triangle meshes for LIGGGHTS walls, written as STL with meshio (never by hand).
 
-Geometry in metres. ``sawtooth_plate`` is the rough plate of shear-cell variant A (DESIGN §5);
+Geometry in metres. ``sawtooth_plate`` is the rough plate of shear-cell variant A (docs/design.md §5);
 ``floor_with_openings`` is a flat floor with rectangular drawpoint openings for cave scenes.
 """
 

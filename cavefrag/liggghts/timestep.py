@@ -1,4 +1,4 @@
-"""Critical DEM time scales and the pre-run timestep check (DESIGN §5, §10)."""
+"""Critical DEM time scales and the pre-run timestep check (docs/design.md §5, §10)."""
 
 from __future__ import annotations
 

@@ -1,1 +1,2 @@
-"""Annular shear-cell scene (paper §3, DESIGN §6): setup, slip work, histories, attrition law, study."""
+"""Annular shear-cell scene (paper §3, docs/design.md §6): setup, slip work, histories, attrition law,
+study."""

@@ -1,6 +1,7 @@
 """Microphysical attrition law of the shear cell (paper §3, eqs. 3 and 4); lab side in ``lab``.
 
-The DEM shear cell (run elsewhere, DESIGN §6) yields, for samples k = 1..S and sample particles p = 1..P,
+The DEM shear cell (run elsewhere, docs/design.md §6) yields, for samples k = 1..S and sample particles
+p = 1..P,
 
 * ``slip_work_j[k, p]``: frictional slip work W (J) received by particle p during sample interval k,
 * ``strain[k]``: the shear strain Γ = plate travel / gap at the end of interval k,

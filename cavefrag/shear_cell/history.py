@@ -3,7 +3,7 @@
 Samples are the dumped steps after the step the shear stage started from (the restart's); each
 interval runs from the previous sample (the start step for the first) to the sample, and its work is
 the rate at the sample times the interval's length. Each particle of a contact receives half of
-P_c Δt; plate particles are not in the ensemble (DESIGN §6).
+P_c Δt; plate particles are not in the ensemble (docs/design.md §6).
 """
 
 from __future__ import annotations
@@ -149,7 +149,7 @@ def shear_history(
 
     ``atom_frames`` and ``contact_frames`` are consumed once, in step order (each in increasing step
     order, as LIGGGHTS writes them; lazy iterators such as :func:`cavefrag.liggghts.dumps.iter_binary_dump`
-    keep one frame of each in memory; DESIGN §12). The samples are the steps after ``start_step``
+    keep one frame of each in memory; docs/design.md §12). The samples are the steps after ``start_step``
     (the step the shear stage started from, the restart's) that are in both dumps and in
     ``stress_rows``, the ``fix ave/time`` rows (step, σ_N, τ, gap, v_z) averaged over each sample
     interval; ``energy_rows`` (step, KE, rotational KE) at the samples (NaN kinetic energy for a

@@ -1,4 +1,5 @@
-"""Shear-cell runs in LIGGGHTS: compaction to σ_N, the shear stage, and reading its outputs (DESIGN §6).
+"""Shear-cell runs in LIGGGHTS: compaction to σ_N, the shear stage, and reading its outputs
+(docs/design.md §6).
 
 Compaction holds the load until the sample is steady: after the deck's hold, and after each further
 hold of ``hold_steps`` (at most ``hold_extensions``), the mean σ_N over the last quarter of the hold
@@ -196,7 +197,7 @@ def read_shear_frames(workdir: str | Path) -> tuple[Iterator[DumpFrame], Iterato
 
     The deck that wrote the dumps (``shear.in``) must list the columns the readers assume (checked
     now). The frames come lazily, in file order, each read when its iterator reaches it (one frame of
-    each dump in memory; DESIGN §12): ``list()`` them to keep them all."""
+    each dump in memory; docs/design.md §12): ``list()`` them to keep them all."""
     from cavefrag.liggghts.dumps import iter_binary_dump, iter_text_dump
 
     workdir = Path(workdir)
@@ -252,7 +253,7 @@ def check_shear_run(history: ShearHistory, setup: ShearCellSetup) -> dict[str, f
 READ_BYTES_PER_PARTICLE_SAMPLE = 8
 """Memory of :func:`read_shear_run` per particle and sample (B): the history's ``slip_work_j``
 (samples × particles float64), its output and the only part that grows with P × S. The dumps are
-streamed (DESIGN §12), one atom and one contact frame at a time. Measured peak above the
+streamed (docs/design.md §12), one atom and one contact frame at a time. Measured peak above the
 interpreter's resident memory after the imports (76 MB; benchmarks/bench_shear_reader_memory.py, CI
 cell): 300 particles × 500 / 2000 samples 11.4 / 16.5 MB, 1200 × 1000 / 4000 20.9 / 52.2 MB (38.4 MB
 of it the history), 3000 × 500 29.4 MB; fitted 8 B per particle-sample + 9.1 MB + 2.5 kB per particle

@@ -1,4 +1,4 @@
-"""Shear-cell setup (paper §3, DESIGN §6): validated parameters, critical times and deck values.
+"""Shear-cell setup (paper §3, docs/design.md §6): validated parameters, critical times and deck values.
 
 Geometry: Bridgwater's annular cell unrolled into a periodic box (x shear, y periodic), a frozen
 bottom plate and a servo-loaded top plate of glued spheres moving at constant speed V in x. Shear
@@ -31,7 +31,7 @@ ATOM_COLUMNS = (
     *("omegax", "omegay", "omegaz", "tqx", "tqy", "tqz", "v_frozen"),
 )
 """Columns of the binary atom dump, written into the deck from this tuple (a binary dump has no
-header). Forces and torques rebuild the half-step velocities of the force step (DESIGN §6);
+header). Forces and torques rebuild the half-step velocities of the force step (docs/design.md §6);
 ``v_frozen`` is 1 for the frozen bottom plate (``gmask(bottom)``), which LIGGGHTS treats as
 infinitely heavy, and 0 for the moved top plate and the sample."""
 
@@ -41,7 +41,7 @@ PGL_LAYOUT = (
     *(("delta", 1), ("contactPoint", 3), ("ms_id", 2), ("heatFlux", 1)),
 )
 """compute pair/gran/local: its columns come in this fixed order whatever order the keywords are
-listed in (``compute_pair_gran_local.cpp``, DESIGN §5), each keyword with its width; ``history``
+listed in (``compute_pair_gran_local.cpp``, docs/design.md §5), each keyword with its width; ``history``
 holds the 3 values of ``tangential history`` (the pair style here adds none)."""
 PGL_KEYWORDS = ("id", "history", "delta")
 """Keywords of the shear deck's ``compute pgl``."""

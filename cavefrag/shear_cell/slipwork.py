@@ -1,4 +1,4 @@
-"""Coulomb-limit slip-work estimator of the shear cell, in the state of the force step (DESIGN §6).
+"""Coulomb-limit slip-work estimator of the shear cell, in the state of the force step (docs/design.md §6).
 
 LIGGGHTS caps the tangential history in the force step of velocity Verlet, with the positions of the
 new step and the half-step velocities (``tangential_model_history.h``): a contact slides when
@@ -24,7 +24,7 @@ power P_c = μ |F_n| (ĥ·v_t − d(μ|F_n|/K_t)/dt). The cap rate is the backwa
 previous force step, rebuilt from δ_prev = δ + v_n dt and v_n,prev = v_n − a_n dt with the normal
 relative acceleration a_n = 2 (v_end − v_half)·n / dt. This is the slip length per step that the
 cap removes (checked against consecutive every-step frames, tests/shear_cell/test_slip_reference.py);
-the plain μ |F_n| |v_t| of DESIGN §6 ignores the change of the cap and misses ~2.5 % of the slip at
+the plain μ |F_n| |v_t| of docs/design.md §6 ignores the change of the cap and misses ~2.5 % of the slip at
 150 kPa on the CI cell (median 3–4 % per particle), as contacts slide preferentially while unloading.
 The viscous dissipation rate is γ_n v_n² plus γ_t |v_t|² for sticking contacts (LIGGGHTS applies
 no tangential damping to a sliding one). Plate–plate pairs are dropped.

@@ -1,4 +1,4 @@
-"""Comminution convergence (DESIGN §10): the drawpoint PSD of every reporting window against the sieve
+"""Comminution convergence (docs/design.md §10): the drawpoint PSD of every reporting window against the sieve
 ratio of the size classes and against the energy bins of the hybrid products.
 
 Both knobs are run on the same drawn elements (loadings, masses, windows), one knob at a time around

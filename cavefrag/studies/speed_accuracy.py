@@ -1,5 +1,5 @@
 """Speed against accuracy: errors against a fine reference, the Pareto front, the cheapest setting
-within budget, and the chart of error against wall time (DESIGN §10).
+within budget, and the chart of error against wall time (docs/design.md §10).
 
 A study table has one row per setting with the columns ``knob, value, is_default, is_reference,
 wall_time_s`` and one column per error. :data:`BUDGETED` names, per study, the errors a default is

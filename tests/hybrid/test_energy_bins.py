@@ -83,7 +83,7 @@ def test_error_shrinks_as_bins_grow_and_eight_bins_are_within_budget(grid, prima
     for bins in (2, 8, 32, 128):
         binned = window_products(grid, primary, loading, material, masses, groups, N_GROUPS, energy_bins=bins)
         errors.append(passing_error_pp(binned, exact))
-        if bins == 8:  # DESIGN §10 budget: 2 pp at every sieve, 5 % on P50 and P80
+        if bins == 8:  # docs/design.md §10 budget: 2 pp at every sieve, 5 % on P50 and P80
             assert errors[-1] <= 2.0
             for fraction in (0.5, 0.8):
                 assert size_error(grid, binned["drawpoint"], exact["drawpoint"], fraction) <= 0.05

@@ -1,4 +1,4 @@
-"""The lazy dump readers (``iter_text_dump``, ``iter_binary_dump``, ``iter_dump_file``; DESIGN §12).
+"""The lazy dump readers (``iter_text_dump``, ``iter_binary_dump``, ``iter_dump_file``; docs/design.md §12).
 
 They must give exactly the frames of ``read_text_dump`` / ``read_binary_dump`` (real LIGGGHTS 3.8
 output of tests/liggghts/data/liggghts/in.dumps on 1 and 2 MPI ranks, and synthetic files), read the

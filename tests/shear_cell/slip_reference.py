@@ -1,4 +1,4 @@
-"""Every-step reference slip work from consecutive dump frames (DESIGN §6, measured pitfall).
+"""Every-step reference slip work from consecutive dump frames (docs/design.md §6, measured pitfall).
 
 Independent of the estimator in :mod:`cavefrag.shear_cell.slipwork`: no sliding test, no normal force
 and no velocity from the dumped state of the force step. Between consecutive steps n → n+1,
@@ -17,7 +17,7 @@ velocity Verlet, periodic minimum image), the half-step spin of a sample particl
 ω_n + ½ dt T_n / (0.4 m r²) from frame n (the start-of-step kick; the mean ½(ω_n + ω_{n+1}) when
 the dump has no torque); plate spheres do not spin. The contact history and ids come from the
 ``dump local`` of ``compute pair/gran/local``, located through its header by the compute's fixed
-column order (DESIGN §5) and the keywords of the deck's ``compute pgl`` line; the atom dump's
+column order (docs/design.md §5) and the keywords of the deck's ``compute pgl`` line; the atom dump's
 columns are read from the deck's dump line (not from the package's tuples).
 """
 

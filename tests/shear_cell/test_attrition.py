@@ -1,4 +1,4 @@
-"""Attrition law (3), ensemble fit (4) and the back-calculation ξ_B = α_B/ω̂ (paper §3, DESIGN §6)."""
+"""Attrition law (3), ensemble fit (4) and the back-calculation ξ_B = α_B/ω̂ (paper §3, docs/design.md §6)."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ import pytest
 from cavefrag.shear_cell import attrition, exponential_fit, lab
 
 R_M = 1.5e-3  # particle radius (m)
-KN = 2.5e3  # soft, PFC-like normal stiffness (N/m), DESIGN §6
+KN = 2.5e3  # soft, PFC-like normal stiffness (N/m), docs/design.md §6
 E_R2 = KN * R_M**2  # J
 ALPHA_B_PAPER = 0.04650 * 0.03245  # per unit strain, reconstructed from the paper's §3.3 figures
 

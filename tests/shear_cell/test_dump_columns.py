@@ -1,4 +1,4 @@
-"""Binary dumps have no header: the deck's dump lines must be the readers' column tuples (DESIGN §5).
+"""Binary dumps have no header: the deck's dump lines must be the readers' column tuples (docs/design.md §5).
 
 The deck gets its dump column lists and the ``compute pgl`` keywords from the tuples in
 :mod:`cavefrag.shear_cell.setup` (slots of plain identifiers); ``check_dump_columns`` checks a

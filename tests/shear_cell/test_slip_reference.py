@@ -1,4 +1,4 @@
-"""The slip-work estimator against the every-step reference on a tiny real shear run (DESIGN §6).
+"""The slip-work estimator against the every-step reference on a tiny real shear run (docs/design.md §6).
 
 The CI cell is compacted and sheared for a few hundred steps with atoms and contacts dumped every
 step (Hooke and Hertz at 24.8 kPa, Hooke at 150 kPa). The reference

@@ -1,7 +1,7 @@
 """The Coulomb-limit slip-power estimator on hand-made contacts (no LIGGGHTS needed).
 
 The dumped state is the end of a velocity-Verlet step; the friction cap acted in the force step with
-the half-step velocities v − ½dt f/m, ω − ½dt T/I (DESIGN §6). The hand-made frames give forces and
+the half-step velocities v − ½dt f/m, ω − ½dt T/I (docs/design.md §6). The hand-made frames give forces and
 torques so that the two states differ, as they do in LIGGGHTS. While a contact slides its history
 is held at the cap length μ|F_n|/K_t, so its slip rate is ĥ·v_t minus the rate of that length.
 """

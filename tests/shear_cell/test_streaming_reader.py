@@ -1,4 +1,4 @@
-"""The streaming shear-run reader against the list-based reader it replaced (DESIGN §12), bit for bit.
+"""The streaming shear-run reader against the list-based reader it replaced (docs/design.md §12), bit for bit.
 
 A tiny real shear run of the CI cell is read by :func:`read_shear_run` (one atom and one contact frame
 in memory at a time) and by a frozen copy of the old path below (every frame of both dumps read into

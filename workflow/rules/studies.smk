@@ -1,4 +1,4 @@
-# Speed against accuracy (`snakemake speed_accuracy`, DESIGN §10): every numerical knob, one at a time
+# Speed against accuracy (`snakemake speed_accuracy`, docs/design.md §10): every numerical knob, one at a time
 # around this mine's values, each setting a cached job. DEM runs are keyed by the hashes of exactly
 # what they read, as in the main workflow, under results/speed_accuracy/ (shared by mines); the
 # tables and charts are per mine.

@@ -399,7 +399,7 @@ properties:
     type: object
     additionalProperties: false
     default: {}
-    description: annular shear-cell DEM study of shear attrition (paper §3, DESIGN §6); the defaults are the full study
+    description: annular shear-cell DEM study of shear attrition (paper §3, docs/design.md §6); the defaults are the full study
     properties:
       contact_model: {type: string, enum: [hooke/stiffness, hertz], default: hooke/stiffness, description: "LIGGGHTS contact model; linear (hooke/stiffness) keeps K_n in law (3) constant"}
       kn_n_per_m: {type: number, exclusiveMinimum: 0, maximum: 1.0e+9, default: 1500.0, description: "linear normal contact stiffness K_n (N/m)"}
