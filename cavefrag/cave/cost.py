@@ -21,7 +21,7 @@ ATOM_STEPS_PER_RANK_S = 1.0e6
 """Atom-steps per second on one rank, a cautious figure: with this deck the default draw on 1 rank ran
 1.0e6 (energy frames every 100 steps), the CI draw 1.1e6 and the isolated-draw calibration (energy frames
 only at the events, 4 500 elements) 1.7e6 (2026-12-22, this project's 2-core machine); an older deck
-without energy frames reached 4.6e6 in the draw of 8 300 elements (README, MPI ranks)."""
+without energy frames reached 4.6e6 in the draw of 8 300 elements (docs/results.md §7, MPI ranks)."""
 PARALLEL_EFFICIENCY = 0.6
 """Speed-up per rank beyond the first: 2 ranks drew the default one-cell sector (2 155 elements) only
 1.24× faster (docs/cluster.md), 62 %; larger sectors decompose better, so this is a cautious figure."""
