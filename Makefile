@@ -14,7 +14,7 @@ REPORT ?= results/report.html
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 APT_PACKAGES := liggghts openmpi-bin python3-venv python3-pip
 
-.PHONY: run test lint report system setup clean
+.PHONY: run test test-fast lint report system setup clean
 
 run: setup
 	$(BIN)/python -m cavefrag.validate $(CONFIG)
@@ -22,6 +22,10 @@ run: setup
 
 test: setup
 	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) --dist loadfile
+
+# The fast loop while editing: unit tests only (no LIGGGHTS, no Snakemake, none marked slow).
+test-fast: setup
+	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) --dist loadfile -m "not liggghts and not workflow and not slow"
 
 lint: setup
 	$(BIN)/ruff check .

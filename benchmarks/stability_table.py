@@ -122,7 +122,7 @@ def timestep_rows(work: Path) -> list[Row]:
             "cave.dem.timestep_s = 0.01 s",
             "refused before running",
             outcome(lambda: str(validate_config(bad_cave)) and "accepted"),
-            "tests/test_cave_config.py::"
+            "tests/cave/test_checks.py::"
             "test_bad_cave_value_is_refused_with_key_and_value[cave.dem.timestep_s-0.01-the largest allowed "
             "timestep is]",
             r"^ConfigError: config key 'cave.dem.timestep_s' = 0.01: .*largest allowed",
@@ -572,7 +572,7 @@ def memory_rows() -> list[Row]:
                     and "accepted"
                 )
             ),
-            "tests/test_config_validation.py::test_too_many_size_classes_are_rejected_before_allocation"
+            "tests/config/test_validation.py::test_too_many_size_classes_are_rejected_before_allocation"
             "[{'bottom_m': 1e-296, 'ratio': 1.05}]",
             r"^ConfigError: config key 'size_classes.bottom_m' = 1e-296: gives \d+ size classes",
         ),

@@ -1,6 +1,9 @@
-"""Shared fixtures: a sieve grid, an ore with a JK t-family, a primary PSD."""
+"""Shared fixtures (a sieve grid, an ore with a JK t-family, a primary PSD) and the marker guard."""
 
 from __future__ import annotations
+
+import subprocess
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -51,3 +54,57 @@ def cave_material(ore: OreBreakage) -> CaveMaterial:
     return CaveMaterial(
         ore, hardin, shear_efficiency_xi=0.05, bulk_density_kg_m3=1755.0, fractal_dimension=2.8
     )
+
+
+# -- every test that starts LIGGGHTS or Snakemake carries its marker ------------------------------------
+
+PROGRAM_MARKERS = {"liggghts": "liggghts", "mpirun": "liggghts", "srun": "liggghts", "snakemake": "workflow"}
+"""A program a test may start only under the marker that ``make test-fast`` leaves out."""
+_RUNNING: list[pytest.Item] = []
+
+
+class UnmarkedProgramError(RuntimeError):
+    """A test without the marker its program needs started that program."""
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_protocol(item: pytest.Item, nextitem: pytest.Item | None):
+    _RUNNING.append(item)  # module fixtures set up during this item count as this item's
+    yield
+    _RUNNING.pop()
+
+
+WRAPPERS = frozenset({"stdbuf", "env", "nice", "timeout", "time"})
+"""Programs that start another one named later on their command line (``stdbuf -oL liggghts …``)."""
+
+
+def program_of(args: object) -> str:
+    """The program a Popen argument list starts, past wrappers (:data:`WRAPPERS`, their options and
+    ``NAME=value`` words and a timeout's duration); ``python -m snakemake`` counts as snakemake."""
+    words = args.split() if isinstance(args, str) else [str(a) for a in args]  # type: ignore[union-attr]
+    while words and Path(words[0]).name in WRAPPERS:
+        words = words[1:]
+        while words and (words[0].startswith("-") or "=" in words[0] or words[0][:1].isdigit()):
+            words = words[1:]
+    if len(words) >= 3 and words[1] == "-m":
+        return words[2]
+    return Path(words[0]).name if words else ""
+
+
+@pytest.fixture(autouse=True, scope="session")
+def programs_need_their_markers():
+    """Refuse to start LIGGGHTS, MPI or Snakemake from a test that lacks the marker for it."""
+    original = subprocess.Popen.__init__
+
+    def checked(self, args, *rest, **kwargs):
+        marker = PROGRAM_MARKERS.get(program_of(args))
+        item = _RUNNING[-1] if _RUNNING else None
+        if marker and item is not None and item.get_closest_marker(marker) is None:
+            raise UnmarkedProgramError(
+                f"{item.nodeid} starts {program_of(args)} without @pytest.mark.{marker}"
+            )
+        original(self, args, *rest, **kwargs)
+
+    subprocess.Popen.__init__ = checked
+    yield
+    subprocess.Popen.__init__ = original

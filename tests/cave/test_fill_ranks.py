@@ -26,7 +26,10 @@ from cavefrag.liggghts.decks import render_template, write_deck
 from cavefrag.liggghts.runner import run_liggghts
 
 REPO = Path(__file__).resolve().parents[2]
-pytestmark = pytest.mark.skipif(shutil.which("liggghts") is None, reason="needs LIGGGHTS")
+pytestmark = [
+    pytest.mark.liggghts,
+    pytest.mark.skipif(shutil.which("liggghts") is None, reason="needs LIGGGHTS"),
+]
 FORMAT = "'%d" + " %.17g" * 5 + "'"
 READ_BACK = f"""read_data top_up/settle_0.data add
 run 0

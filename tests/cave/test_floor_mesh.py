@@ -93,6 +93,7 @@ run {steps}
 """
 
 
+@pytest.mark.liggghts
 @pytest.mark.skipif(shutil.which("liggghts") is None, reason="needs LIGGGHTS")
 @pytest.mark.parametrize(
     ("start", "velocity"),

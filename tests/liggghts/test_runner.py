@@ -156,6 +156,7 @@ def test_a_job_runs_on_the_rank_count_its_results_are_keyed_by():
         job_launch(1, 2, "mpirun", keyed=("cave.dem.ranks", 2))
 
 
+@pytest.mark.liggghts
 def test_a_run_stopped_by_sigterm_is_an_error(tmp_path):
     """LIGGGHTS answers SIGTERM with a forced restart and exit code 0 ("Loop time … for N steps" with
     the planned N): a cluster's time limit must not pass for a finished run."""

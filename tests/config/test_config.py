@@ -11,7 +11,7 @@ import yaml
 from cavefrag.config import ConfigError, load_config, validate_config
 from cavefrag.configdoc import key_table
 
-REPO = Path(__file__).resolve().parent.parent
+REPO = Path(__file__).resolve().parents[2]
 SHIPPED = [
     (REPO / "config" / "config.yaml",),
     *((path,) for path in sorted((REPO / "config" / "mines").glob("*.yaml"))),

@@ -1,64 +1,18 @@
-"""Cave-sector charts (cavefrag.charts.psd, .sensitivity): PNGs for realistic inputs, bad inputs refused."""
+"""PSD charts of the cave (cavefrag.charts.psd): PNGs for realistic inputs, bad inputs refused."""
 
 from __future__ import annotations
 
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.image as mpimg
-import matplotlib.pyplot as plt
 import numpy as np
 import pytest
-from matplotlib.colors import LogNorm, to_rgba
+from matplotlib.colors import to_rgba
 
-from cavefrag.charts import psd as psd_charts
-from cavefrag.charts import sections, sensitivity
 from cavefrag.charts.psd import Bands, cave_to_mill_dem_chart, drawpoint_vs_time_chart
-from cavefrag.charts.sections import ZONE_COLOURS, section_figsize, sector_section_chart
-from cavefrag.charts.sensitivity import sensitivity_chart
 from cavefrag.comminution import psd
 from cavefrag.hybrid.backanalysis import synthetic_measured
-
-PSD_PIXELS = (825, 1200)  # (8.0 x 5.5 in) at 150 dpi
-
-
-def section_pixels(x, z, radius, outline):
-    width, height = section_figsize(x, z, radius, outline)
-    return (int(150 * height), int(150 * width))  # matplotlib truncates
-
-
-def assert_png(path, pixels):
-    """The PNG exists, has the figure's pixel size and is not a single colour."""
-    assert path.is_file()
-    image = mpimg.imread(path)
-    assert image.shape[:2] == pixels
-    colours = np.unique(image.reshape(-1, image.shape[-1]), axis=0)
-    assert len(colours) > 20
-    assert float(image[..., :3].std()) > 0.01
-    assert plt.get_fignums() == []  # the figure was closed
-
-
-@pytest.fixture(autouse=True)
-def no_open_figures():
-    """Each test starts without figures (another test file on the same worker may have left one)."""
-    plt.close("all")
-
-
-@pytest.fixture
-def keep_figure(monkeypatch):
-    """Record the figure each chart saves (it is still written and closed)."""
-    saved = []
-    original = psd_charts._save
-
-    def spy(fig, path):
-        saved.append(fig)
-        return original(fig, path)
-
-    monkeypatch.setattr(psd_charts, "_save", spy)
-    monkeypatch.setattr(sensitivity, "_save", spy)
-    monkeypatch.setattr(sections, "save_png", spy)
-    return saved
-
+from tests.charts.conftest import PSD_PIXELS, assert_png
 
 # -- realistic PSDs ------------------------------------------------------------------------------
 
@@ -238,96 +192,6 @@ def test_cave_to_mill_dem_chart_refuses_bad_input(tmp_path, psds, stages_kind, m
         cave_to_mill_dem_chart(grid.upper_m, stages, tmp_path / "bad.png", measured_sag_feed=measured)
 
 
-# -- ξ back-analysis ---------------------------------------------------------------------------------
-
-
-@pytest.fixture
-def slab():
-    """Elements in a 2 m slab above a drawbell: x, z (m), radius (m), a strain-like quantity with zeros."""
-    rng = np.random.default_rng(11)
-    n = 600
-    x = rng.uniform(-15.0, 15.0, n)
-    z = rng.uniform(0.0, 40.0, n) + 0.3 * np.abs(x)
-    radius = rng.uniform(0.25, 0.7, n)
-    strain = rng.exponential(0.2, n) * np.exp(-np.abs(x) / 4.0)
-    strain[rng.choice(n, 50, replace=False)] = 0.0  # never sheared
-    outline = np.array([[-15.0, 4.5], [-3.0, 0.9], [-2.0, 0.0], [2.0, 0.0], [3.0, 0.9], [15.0, 4.5]])
-    return x, z, radius, strain, outline
-
-
-@pytest.mark.parametrize("log", [False, True], ids=["linear", "log"])
-def test_sector_section_chart(tmp_path, keep_figure, slab, log):
-    x, z, radius, strain, outline = slab
-    path = tmp_path / "sections" / f"strain_{log}.png"
-    sector_section_chart(
-        x, z, radius, strain, path, label="shear strain Γ", unit="-", log=log, outline=outline, title="y = 0"
-    )
-    assert_png(path, section_pixels(x, z, radius, outline))
-    assert section_pixels(x, z, radius, outline)[1] < 1200  # a tall section gets a narrower figure
-    fig = keep_figure[0]
-    ax, cax = fig.axes
-    assert ax.get_xlabel() == "x (m)" and ax.get_ylabel() == "z (m)" and ax.get_aspect() == 1.0
-    assert cax.get_ylabel() == "shear strain Γ (-)"
-    (circles,) = ax.collections
-    assert isinstance(circles.norm, LogNorm) is log
-    if log:
-        smallest = strain[strain > 0].min()
-        assert circles.norm.vmin == smallest and circles.get_array().min() == smallest
-    (floor,) = ax.get_lines()
-    assert to_rgba(floor.get_color()) == to_rgba("grey")
-
-
-def test_sector_section_chart_without_outline(tmp_path, slab):
-    x, z, radius, _, _ = slab
-    sector_section_chart(x, z, radius, z, tmp_path / "z.png", label="height", unit="m")
-    assert_png(tmp_path / "z.png", section_pixels(x, z, radius, None))
-
-
-def test_a_zone_section_colours_each_element_by_its_zone_name(tmp_path, keep_figure, slab):
-    x, z, radius, _, outline = slab
-    codes = (np.arange(x.size) % 3).astype(float)
-    names = ("plug", "shearing", "stagnant")
-    path = tmp_path / "zones.png"
-    sector_section_chart(
-        x, z, radius, codes, path, label="flow zone", unit="", outline=outline, categories=names
-    )
-    assert_png(path, section_pixels(x, z, radius, outline))
-    ax, cax = keep_figure[0].axes
-    (circles,) = ax.collections
-    colours = circles.get_facecolors()
-    for k, name in enumerate(names):
-        assert np.allclose(colours[codes == k][:, :3], to_rgba(ZONE_COLOURS[name])[:3])
-    assert [t.get_text() for t in cax.get_yticklabels()] == list(names) and cax.get_ylabel() == "flow zone"
-    with pytest.raises(ValueError, match="codes 0–2"):
-        sector_section_chart(x, z, radius, codes + 0.5, path, label="zone", unit="", categories=names)
-
-
-@pytest.mark.parametrize(
-    ("change", "kwargs", "match"),
-    [
-        ({"z": np.zeros(5)}, {}, "z_m has 5 values, expected 600"),
-        ({"values": np.ones(599)}, {}, "values has 599 values"),
-        ({"x": np.full(600, np.nan)}, {}, "x_m contains non-finite"),
-        ({"values": np.full(600, np.nan)}, {}, "values contains non-finite"),
-        ({"radius": np.zeros(600)}, {}, "radius_m must be > 0"),
-        ({"x": [], "z": [], "radius": [], "values": []}, {}, "x_m is empty"),
-        ({"values": np.zeros(600)}, {"log": True}, "values has no positive value"),
-        ({}, {"outline": np.zeros((4, 3))}, r"outline must be an \(n, 2\) array"),
-        ({}, {"outline": [[0.0, np.nan], [1.0, 1.0]]}, "outline contains non-finite"),
-        ({}, {"label": ""}, "label must be a non-empty string"),
-    ],
-)
-def test_sector_section_chart_refuses_bad_input(tmp_path, slab, change, kwargs, match):
-    x, z, radius, strain, _ = slab
-    arrays = {"x": x, "z": z, "radius": radius, "values": strain, **change}
-    options = {"label": "strain", "unit": "-", **kwargs}
-    with pytest.raises(ValueError, match=match):
-        sector_section_chart(
-            arrays["x"], arrays["z"], arrays["radius"], arrays["values"], tmp_path / "bad.png", **options
-        )
-    assert not (tmp_path / "bad.png").exists()
-
-
 # -- uncertainty bands and Sobol indices ---------------------------------------------------------------
 
 
@@ -377,32 +241,6 @@ def test_bad_bands_are_refused(tmp_path, psds, pairs, match):
         drawpoint_vs_time_chart(
             grid.upper_m, passing["primary"], windows, tmp_path / "x.png", bands=Bands(given, "b")
         )
-
-
-def test_sensitivity_chart(tmp_path, keep_figure):
-    import pandas as pd
-
-    rows = [
-        {
-            "window": "06-12mo",
-            "stage": stage,
-            "statistic": stat,
-            "input": f"k{i}",
-            "label": f"input {i} (-)",
-            "S1": s1,
-            "S1_conf": 0.02,
-            "ST": s1 + 0.01,
-            "ST_conf": 0.01,
-        }
-        for stage, stat in (("drawpoint", "p80_m"), ("sag_feed", "p80_m"))
-        for i, s1 in enumerate((0.6, 0.3, 0.05))
-    ]
-    sensitivity_chart(pd.DataFrame(rows), tmp_path / "s.png", title="Sobol")
-    axes = keep_figure[0].axes
-    assert len(axes) == 2 and "Sobol index" in axes[0].get_xlabel()
-    assert [t.get_text() for t in axes[0].get_yticklabels()] == ["input 2 (-)", "input 1 (-)", "input 0 (-)"]
-    with pytest.raises(ValueError, match="empty"):
-        sensitivity_chart(pd.DataFrame(columns=["stage", "statistic"]), tmp_path / "e.png")
 
 
 def test_a_long_title_is_wrapped_to_fit_the_chart(tmp_path, psds, keep_figure):

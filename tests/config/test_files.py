@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 from pathlib import Path
 
 import pytest
@@ -9,7 +10,7 @@ import yaml
 
 from cavefrag.config import ConfigError, load_config
 
-REPO = Path(__file__).resolve().parent.parent
+REPO = Path(__file__).resolve().parents[2]
 CONFIG = REPO / "config"
 
 
@@ -61,3 +62,51 @@ def test_base_must_be_a_file_path(tmp_path, value):
     overlay.write_text(f"base: {value}\n")
     with pytest.raises(ConfigError, match=r"config key 'base' = .*: must be the path of a config file"):
         load_config(overlay)
+
+
+def test_files_merge_as_snakemake_merges_its_configfiles():
+    """The merge rule is Snakemake's ``update_config`` (the library no longer imports Snakemake): the
+    same result on 5 000 random nested configs, empty sections and non-mapping values included."""
+    import random
+
+    from snakemake.utils import update_config
+
+    from cavefrag.config.files import _update_nested
+
+    rng = random.Random(7)
+
+    def tree(depth: int = 0):
+        if depth > 3 or rng.random() < 0.3:
+            return rng.choice([1, 2.5, "a", [1, 2], None, {}])
+        return {rng.choice("abcd"): tree(depth + 1) for _ in range(rng.randint(0, 3))}
+
+    compared = 0
+    for _ in range(5000):
+        merged, overlay = tree(), tree()
+        if isinstance(merged, dict) and isinstance(overlay, dict):
+            ours, theirs = copy.deepcopy(merged), copy.deepcopy(merged)
+            _update_nested(ours, overlay)
+            update_config(theirs, overlay)
+            assert ours == theirs, (merged, overlay)
+            compared += 1
+    assert compared > 1000
+
+
+@pytest.mark.parametrize(
+    "name", ["config.yaml", "ci.yaml", "mines/shallow_weak.yaml", "mines/deep_strong.yaml"]
+)
+def test_defaults_are_filled_as_snakemake_fills_them(name):
+    """``fill_schema_defaults`` gives what ``snakemake.utils.validate(..., set_default=True)`` gives."""
+    from snakemake.utils import validate
+
+    from cavefrag.config.defaults import fill_schema_defaults
+    from cavefrag.config.files import merge_config_files
+    from cavefrag.core.resources import SCHEMA_PATH
+    from cavefrag.core.schema import load_schema
+
+    raw = merge_config_files([REPO / "config" / name])
+    ours, theirs = copy.deepcopy(raw), copy.deepcopy(raw)
+    fill_schema_defaults(ours, load_schema())
+    validate(theirs, str(SCHEMA_PATH), set_default=True)
+    assert ours == theirs and ours != raw
+    assert yaml.safe_dump(ours, sort_keys=False) == yaml.safe_dump(theirs, sort_keys=False)  # key order too

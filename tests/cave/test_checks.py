@@ -5,22 +5,20 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-import yaml
 
 from cavefrag.config import validate_config
-from tests.test_config_validation import NAN, SCHEMA, _number_keys, rejected
+from tests.config_cases import NAN, SCHEMA, base_config, number_keys, rejected
 
-REPO = Path(__file__).resolve().parent.parent
 CAVE_NUMBERS = [
     key
-    for key in [*_number_keys(SCHEMA, "cave"), *_number_keys(SCHEMA, "measured")]
+    for key in [*number_keys(SCHEMA, "cave"), *number_keys(SCHEMA, "measured")]
     if not key.startswith(("cave.air_gap_table", "measured.synthetic", "cave.draw.rate_factors"))
 ]
 
 
 @pytest.fixture(scope="module")
 def base() -> dict:
-    return yaml.safe_load((REPO / "config" / "config.yaml").read_text())
+    return base_config()
 
 
 @pytest.mark.parametrize("key", CAVE_NUMBERS)

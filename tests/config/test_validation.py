@@ -6,14 +6,11 @@ Every message names the key and the value, in the style ``config key 'ore.a_pct'
 from __future__ import annotations
 
 import copy
-import itertools
 import math
 import re
 import subprocess
 import sys
-from collections.abc import Iterator
 from pathlib import Path
-from typing import Any
 
 import pytest
 import yaml
@@ -22,40 +19,20 @@ from cavefrag import config as cfgmod
 from cavefrag.comminution.checks import size_class_count
 from cavefrag.config import ConfigError, load_config, validate_config
 from cavefrag.core.stages import CAVE_STAGES, RESERVED_STAGES
-
-REPO = Path(__file__).resolve().parent.parent
-BASE = REPO / "config" / "config.yaml"
-NAN, INF = float("nan"), float("inf")
-_DELETE = object()
+from tests.config_cases import (
+    BASE,
+    INF,
+    NAN,
+    SCHEMA,
+    base_config,
+    number_keys,
+    rejected,
+)
 
 
 @pytest.fixture(scope="module")
 def base() -> dict:
-    return yaml.safe_load(BASE.read_text())
-
-
-def set_key(cfg: dict, dotted: str, value: Any) -> None:
-    """Set ``cfg['a']['b'][2]['c'] = value`` for ``dotted = 'a.b[2].c'`` (``_DELETE`` removes it)."""
-    parts = [int(p) if p.isdigit() else p for p in re.findall(r"[^.\[\]]+", dotted)]
-    node: Any = cfg
-    for part, child in itertools.pairwise(parts):
-        if isinstance(node, dict) and part not in node:  # a section the file leaves to the defaults
-            node[part] = [] if isinstance(child, int) else {}
-        node = node[part]
-    if isinstance(node, list) and isinstance(parts[-1], int):
-        node.extend([1.0] * (parts[-1] + 1 - len(node)))
-    if value is _DELETE:
-        del node[parts[-1]]
-    else:
-        node[parts[-1]] = value
-
-
-def rejected(cfg: dict, key: str, value: Any) -> str:
-    bad = copy.deepcopy(cfg)
-    set_key(bad, key, value)
-    with pytest.raises(ConfigError) as info:
-        validate_config(bad)
-    return str(info.value)
+    return base_config()
 
 
 # -- NaN and inf in any number --------------------------------------------------------------------
@@ -92,25 +69,7 @@ def test_non_finite_number_is_rejected_naming_key_and_value(base, key, value, me
     assert message in rejected(base, key, value)
 
 
-def _number_keys(schema: dict, section: str) -> Iterator[str]:
-    """Every number key of a schema section, list items as ``[0]``: new keys are covered too."""
-
-    def walk(sub: dict, prefix: str) -> Iterator[str]:
-        kind = sub.get("type")
-        kinds = kind if isinstance(kind, list) else [kind]
-        if "object" in kinds:
-            for key, child in sub.get("properties", {}).items():
-                yield from walk(child, f"{prefix}.{key}")
-        elif "array" in kinds:
-            yield from walk(sub.get("items", {}), f"{prefix}[0]")
-        elif "number" in kinds:
-            yield prefix
-
-    yield from walk(schema["properties"][section], section)
-
-
-SCHEMA = yaml.safe_load((REPO / "workflow" / "schemas" / "config.schema.yaml").read_text())
-DEM_NUMBERS = [*_number_keys(SCHEMA, "shear_cell"), *_number_keys(SCHEMA, "numerics")]
+DEM_NUMBERS = [*number_keys(SCHEMA, "shear_cell"), *number_keys(SCHEMA, "numerics")]
 
 
 @pytest.mark.parametrize("key", DEM_NUMBERS)
