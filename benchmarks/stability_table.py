@@ -33,7 +33,8 @@ from cavefrag.comminution.breakage import OreBreakage, impact_breakage
 from cavefrag.comminution.checks import size_class_count
 from cavefrag.comminution.circuit import run_flowsheet
 from cavefrag.comminution.compression import HardinParameters, compression_breakage, largest_size_m
-from cavefrag.comminution.devices import Crusher, Grizzly, OreBin, Screen, TransferPoint
+from cavefrag.comminution.devices import Crusher, Grizzly, Screen
+from cavefrag.comminution.drops import OreBin, TransferPoint
 from cavefrag.config import load_config, validate_config
 from cavefrag.hybrid.backanalysis import fit_xi, predicted_passing_at, synthetic_measured
 from cavefrag.liggghts.timestep import check_timestep

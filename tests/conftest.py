@@ -6,8 +6,9 @@ import numpy as np
 import pytest
 
 from cavefrag.comminution import psd
-from cavefrag.comminution.breakage import OreBreakage, TFamily
+from cavefrag.comminution.breakage import OreBreakage
 from cavefrag.comminution.compression import HardinParameters
+from cavefrag.comminution.t_family import TFamily
 from cavefrag.hybrid.products import CaveMaterial
 
 

@@ -16,17 +16,17 @@ import numpy as np
 import pytest
 
 from cavefrag.comminution import psd
-from cavefrag.comminution.breakage import (
+from cavefrag.comminution.appearance import (
     APPEARANCE_CONVENTIONS,
-    OreBreakage,
-    TFamily,
     appearance_matrix,
     break_psd,
-    impact_breakage,
     product_passing,
 )
+from cavefrag.comminution.breakage import OreBreakage, impact_breakage
 from cavefrag.comminution.circuit import build_flowsheet, run_flowsheet
-from cavefrag.comminution.devices import Crusher, OreBin, Screen, Stockpile, TransferPoint
+from cavefrag.comminution.devices import Crusher, Screen
+from cavefrag.comminution.drops import OreBin, Stockpile, TransferPoint
+from cavefrag.comminution.t_family import TFamily
 from tests.conftest import example_t_family
 
 GRID = psd.sieve_series(5.0, 1e-4)

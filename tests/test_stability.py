@@ -22,13 +22,8 @@ import pytest
 from cavefrag.cave import memory
 from cavefrag.cave.setup import CaveSetup, draw_params, settle_params
 from cavefrag.comminution import psd
-from cavefrag.comminution.breakage import (
-    APPEARANCE_CONVENTIONS,
-    OreBreakage,
-    appearance_matrix,
-    break_psd,
-    impact_breakage,
-)
+from cavefrag.comminution.appearance import APPEARANCE_CONVENTIONS, appearance_matrix, break_psd
+from cavefrag.comminution.breakage import OreBreakage, impact_breakage
 from cavefrag.comminution.checks import size_class_count
 from cavefrag.comminution.circuit import run_flowsheet
 from cavefrag.comminution.compression import (
@@ -37,7 +32,8 @@ from cavefrag.comminution.compression import (
     largest_size_m,
     predicted_relative_breakage,
 )
-from cavefrag.comminution.devices import Crusher, Grizzly, OreBin, Screen, Stockpile, TransferPoint
+from cavefrag.comminution.devices import Crusher, Grizzly, Screen
+from cavefrag.comminution.drops import OreBin, Stockpile, TransferPoint
 from cavefrag.config import ConfigError, load_config, validate_config
 from cavefrag.hybrid.backanalysis import fit_xi
 from cavefrag.liggghts.timestep import check_timestep
@@ -54,7 +50,7 @@ GRID = psd.sieve_series(4.0, 1e-4)
 PRIMARY = psd.rosin_rammler(GRID, 0.6, 1.1)
 ORE = OreBreakage(a_pct=62.0, b_t_per_kwh=0.9, t_family=example_t_family())
 ROCK = HardinParameters(strength_pa=20e6, n_b=1.0, void_ratio_ref=0.6, void_ratio_exponent=1.0)
-ROUND_OFF = 1e-12  # mass and ordering hold to this (devices.MASS_TOLERANCE)
+ROUND_OFF = 1e-12  # mass and ordering hold to this (mass_balance.MASS_TOLERANCE)
 
 
 @contextmanager
@@ -420,7 +416,7 @@ def test_the_machine_memory_is_the_physical_memory_or_a_lower_limit():
 def test_a_nan_or_negative_specific_energy_is_refused_by_both_t10_laws(energy: float) -> None:
     """A NaN energy once came out as a NaN PSD (then a misleading 'loses mass'); Shi–Kojovic took a
     negative energy as 0."""
-    from cavefrag.comminution.breakage import t10_jk_pct, t10_shi_kojovic_pct
+    from cavefrag.comminution.t10 import t10_jk_pct, t10_shi_kojovic_pct
 
     with pytest.raises(ValueError, match="specific energy must be ≥ 0 J/kg"):
         t10_jk_pct([1.0, energy], 50.0, 1.0)

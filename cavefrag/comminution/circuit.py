@@ -18,16 +18,9 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from cavefrag.comminution.breakage import OreBreakage
-from cavefrag.comminution.devices import (
-    Crusher,
-    Device,
-    OreBin,
-    Screen,
-    Stockpile,
-    TransferPoint,
-    conserve_mass,
-    device_names,
-)
+from cavefrag.comminution.devices import Crusher, Device, Screen, device_names
+from cavefrag.comminution.drops import OreBin, Stockpile, TransferPoint
+from cavefrag.comminution.mass_balance import conserve_mass
 from cavefrag.comminution.psd import SizeGrid, check_psd
 
 _KEYS: dict[str, tuple[tuple[str, ...], dict[str, Any]]] = {

@@ -8,17 +8,11 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from cavefrag.comminution import psd
-from cavefrag.comminution.breakage import (
-    APPEARANCE_CONVENTIONS,
-    OreBreakage,
-    TFamily,
-    appearance_matrix,
-    break_psd,
-    impact_breakage,
-    t10_jk_pct,
-    t10_shi_kojovic_pct,
-)
+from cavefrag.comminution.appearance import APPEARANCE_CONVENTIONS, appearance_matrix, break_psd
+from cavefrag.comminution.breakage import OreBreakage, impact_breakage
 from cavefrag.comminution.energy import J_PER_KG_PER_KWH_PER_T
+from cavefrag.comminution.t10 import t10_jk_pct, t10_shi_kojovic_pct
+from cavefrag.comminution.t_family import TFamily
 from tests.conftest import example_t_family
 
 

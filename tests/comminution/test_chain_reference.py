@@ -17,7 +17,8 @@ import pytest
 from scipy.interpolate import CubicSpline
 
 from cavefrag.comminution import psd
-from cavefrag.comminution.breakage import Appearance, OreBreakage
+from cavefrag.comminution.appearance import Appearance
+from cavefrag.comminution.breakage import OreBreakage
 from cavefrag.comminution.compression import HARDIN_MIN_SIZE_M, LARGEST_SIZE_PASSING, HardinParameters
 from cavefrag.comminution.energy import J_PER_KG_PER_KWH_PER_T
 from cavefrag.hybrid.products import CaveMaterial, ElementLoading, cave_products, specific_energies

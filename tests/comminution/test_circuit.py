@@ -9,10 +9,12 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from cavefrag.comminution.breakage import OreBreakage, TFamily
+from cavefrag.comminution.breakage import OreBreakage
 from cavefrag.comminution.circuit import DEVICE_TYPES, build_device, build_flowsheet, run_flowsheet
-from cavefrag.comminution.devices import Crusher, Grizzly, OreBin, Screen, Stockpile, TransferPoint
+from cavefrag.comminution.devices import Crusher, Grizzly, Screen
+from cavefrag.comminution.drops import OreBin, Stockpile, TransferPoint
 from cavefrag.comminution.psd import passing, rosin_rammler, sieve_series, size_at_passing
+from cavefrag.comminution.t_family import TFamily
 
 TF = TFamily(
     np.array([10, 20, 30.0]),

@@ -22,8 +22,9 @@ import pytest
 from scipy.interpolate import CubicSpline
 
 from cavefrag.comminution import psd
-from cavefrag.comminution.breakage import OreBreakage, TFamily
+from cavefrag.comminution.breakage import OreBreakage
 from cavefrag.comminution.circuit import build_device
+from cavefrag.comminution.t_family import TFamily
 from cavefrag.config import load_config
 
 CFG = load_config(Path(__file__).resolve().parents[2] / "config" / "config.yaml")

@@ -15,18 +15,13 @@ from hypothesis import strategies as st
 from scipy.interpolate import CubicSpline
 
 from cavefrag.comminution import psd
-from cavefrag.comminution.breakage import (
-    APPEARANCE_CONVENTIONS,
-    Appearance,
-    OreBreakage,
-    TFamily,
-    appearance_matrix,
-    break_psd,
-    impact_breakage,
-)
+from cavefrag.comminution.appearance import APPEARANCE_CONVENTIONS, Appearance, appearance_matrix, break_psd
+from cavefrag.comminution.breakage import OreBreakage, impact_breakage
 from cavefrag.comminution.circuit import build_device, build_flowsheet
-from cavefrag.comminution.devices import Crusher, OreBin, Stockpile, TransferPoint
+from cavefrag.comminution.devices import Crusher
+from cavefrag.comminution.drops import OreBin, Stockpile, TransferPoint
 from cavefrag.comminution.energy import impact_specific_energy
+from cavefrag.comminution.t_family import TFamily
 from cavefrag.config import ConfigError, load_config, validate_config
 from cavefrag.hybrid.products import CaveMaterial, cave_products, nominal_loading, specific_energies
 from tests.conftest import example_t_family
