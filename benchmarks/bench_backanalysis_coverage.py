@@ -37,7 +37,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
-from cavefrag.cave.setup import CaveDemKeys
+from cavefrag.cave.keys import CaveDemKeys
 from cavefrag.comminution import psd
 from cavefrag.config import load_config
 from cavefrag.hybrid.backanalysis import fit_xi, synthetic_measured
@@ -46,8 +46,9 @@ from cavefrag.hybrid.prediction import DrawnSector
 from cavefrag.hybrid.products import CaveMaterial
 from cavefrag.hybrid.synthetic import discrepant_sector
 from cavefrag.hybrid.windows import reporting_windows
-from cavefrag.studies.joint_backanalysis import Campaign, PredictionGrid, fit_joint, least_squares_predictor
-from cavefrag.studies.uncertainty import UncertaintyStudy
+from cavefrag.studies.joint_backanalysis import fit_joint
+from cavefrag.studies.joint_predictions import Campaign, PredictionGrid, least_squares_predictor
+from cavefrag.studies.uncertainty.study import UncertaintyStudy
 
 REPO = Path(__file__).resolve().parents[1]
 NOISE_SD = 0.01

@@ -23,8 +23,9 @@ import pandas as pd
 
 from cavefrag.cave.draw_log import write_draw_log
 from cavefrag.cave.elements import build_histories, inertial_numbers
+from cavefrag.cave.keys import draw_params, settle_params
 from cavefrag.cave.runs import run_draw, run_settle
-from cavefrag.cave.setup import CaveSetup, draw_params, settle_params
+from cavefrag.cave.setup import CaveSetup
 from cavefrag.cave.zones import ZoneThresholds
 from cavefrag.comminution import psd
 from cavefrag.config import load_config

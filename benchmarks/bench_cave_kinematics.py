@@ -62,8 +62,9 @@ from scipy.optimize import curve_fit
 
 from cavefrag.cave import imz
 from cavefrag.cave.draw_log import read_draw_log
+from cavefrag.cave.keys import draw_params, settle_params
 from cavefrag.cave.runs import run_draw, run_settle
-from cavefrag.cave.setup import FRAME_COLUMNS, CaveSetup, draw_params, settle_params
+from cavefrag.cave.setup import FRAME_COLUMNS, CaveSetup
 from cavefrag.config import load_config
 from cavefrag.liggghts.dumps import dump_files, read_dump_file
 

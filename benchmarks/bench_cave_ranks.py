@@ -26,8 +26,9 @@ from pathlib import Path
 
 import pandas as pd
 
+from cavefrag.cave.keys import draw_params, settle_params
 from cavefrag.cave.runs import run_draw, run_settle
-from cavefrag.cave.setup import CaveSetup, draw_params, settle_params
+from cavefrag.cave.setup import CaveSetup
 from cavefrag.config import load_config
 from cavefrag.liggghts.runner import LAUNCHERS, mpi_launcher
 

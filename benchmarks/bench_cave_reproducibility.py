@@ -39,9 +39,10 @@ from cavefrag.cave.deck import (
     layer_size,
     write_element_files,
 )
+from cavefrag.cave.keys import settle_params
 from cavefrag.cave.packing import SETTLE_STREAM
 from cavefrag.cave.runs import write_meshes
-from cavefrag.cave.setup import CaveSetup, settle_params
+from cavefrag.cave.setup import CaveSetup
 from cavefrag.comminution import psd
 from cavefrag.comminution.psd_table import read_psd_csv
 from cavefrag.config import load_config

@@ -46,9 +46,10 @@ from cavefrag.cave import imz
 from cavefrag.cave.draw_log import write_draw_log
 from cavefrag.cave.elements import build_histories
 from cavefrag.cave.isolated_draw import measure, read_frames
+from cavefrag.cave.keys import draw_params, settle_params
 from cavefrag.cave.resolution import REPORT_HEIGHTS_M
 from cavefrag.cave.runs import HangUpError, SettleError, run_draw, run_settle
-from cavefrag.cave.setup import CaveSetup, draw_params, settle_params
+from cavefrag.cave.setup import CaveSetup
 from cavefrag.cave.zones import ZoneThresholds
 from cavefrag.comminution import psd
 from cavefrag.config import load_config, validate_config

@@ -30,11 +30,16 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
-from cavefrag.cave.setup import CaveDemKeys
+from cavefrag.cave.keys import CaveDemKeys
 from cavefrag.config import load_config
-from cavefrag.studies.propagation import STATISTICS, propagate
-from cavefrag.studies.uncertain_inputs import InputSamples
-from cavefrag.studies.uncertainty import SENSITIVITY_OUTPUTS, UncertaintyStudy, output_values, sobol_indices
+from cavefrag.studies.uncertainty.propagation import STATISTICS, propagate
+from cavefrag.studies.uncertainty.sampling import InputSamples
+from cavefrag.studies.uncertainty.study import (
+    SENSITIVITY_OUTPUTS,
+    UncertaintyStudy,
+    output_values,
+    sobol_indices,
+)
 
 HERE = Path(__file__).resolve().parent
 

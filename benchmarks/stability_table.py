@@ -26,8 +26,9 @@ import numpy as np
 import pandas as pd
 
 from cavefrag.cave import memory
+from cavefrag.cave.keys import draw_params, settle_params
 from cavefrag.cave.runs import HangUpError, run_draw, run_settle
-from cavefrag.cave.setup import CaveSetup, draw_params, settle_params
+from cavefrag.cave.setup import CaveSetup
 from cavefrag.comminution import psd
 from cavefrag.comminution.breakage import OreBreakage, impact_breakage
 from cavefrag.comminution.checks import size_class_count

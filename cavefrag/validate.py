@@ -16,8 +16,9 @@ from typing import Any
 
 from cavefrag.cave.cost import estimate_dem_cost
 from cavefrag.cave.isolated_draw import isolated_draw_params
+from cavefrag.cave.keys import draw_params, settle_params
 from cavefrag.cave.memory import estimate_memory
-from cavefrag.cave.setup import CaveSetup, draw_params, settle_params
+from cavefrag.cave.setup import CaveSetup
 from cavefrag.comminution.checks import size_class_count
 from cavefrag.config import ConfigError, load_config
 

@@ -54,7 +54,7 @@ def test_cave_dem_params_do_not_depend_on_the_order_the_config_wrote_its_keys_in
     import copy
 
     from cavefrag.cave.isolated_draw import isolated_draw_params
-    from cavefrag.cave.setup import draw_params, settle_params
+    from cavefrag.cave.keys import draw_params, settle_params
 
     reordered = copy.deepcopy(cfg)
     for section in ("sector", "dem", "draw"):

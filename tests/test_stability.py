@@ -20,7 +20,8 @@ import numpy as np
 import pytest
 
 from cavefrag.cave import memory
-from cavefrag.cave.setup import CaveSetup, draw_params, settle_params
+from cavefrag.cave.keys import draw_params, settle_params
+from cavefrag.cave.setup import CaveSetup
 from cavefrag.comminution import psd
 from cavefrag.comminution.breakage import (
     APPEARANCE_CONVENTIONS,

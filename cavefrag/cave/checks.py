@@ -9,7 +9,8 @@ from collections.abc import Mapping
 from typing import Any
 
 from cavefrag.cave import memory
-from cavefrag.cave.setup import CaveSetup, draw_params, settle_params
+from cavefrag.cave.keys import draw_params, settle_params
+from cavefrag.cave.setup import CaveSetup
 from cavefrag.comminution.checks import size_class_count
 from cavefrag.comminution.compression import void_ratio_from_porosity
 from cavefrag.core.errors import key_value

@@ -20,6 +20,7 @@ from cavefrag.cave.energy_dumps import (
     WALL_KEYWORDS,
     energy_columns,
 )
+from cavefrag.cave.keys import DECK_SOURCES
 from cavefrag.cave.packing import (
     FILL_STREAM,
     LAYER_FILL_FRACTION,
@@ -29,7 +30,7 @@ from cavefrag.cave.packing import (
     random_packing,
     write_data_file,
 )
-from cavefrag.cave.setup import DECK_SOURCES, SETTLE_DRAG_TIME_S, TOP_UP_EVERY_S, CaveSetup, drawpoint_zones
+from cavefrag.cave.setup import SETTLE_DRAG_TIME_S, TOP_UP_EVERY_S, CaveSetup, drawpoint_zones
 from cavefrag.core.constants import STANDARD_GRAVITY_M_S2
 from cavefrag.liggghts.decks import Choice, DeckPath, Identifiers, Records, SlotValue
 from cavefrag.liggghts.timestep import DECK_CHECK_SLACK

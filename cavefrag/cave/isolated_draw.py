@@ -22,7 +22,8 @@ import numpy as np
 from cavefrag.cave import imz
 from cavefrag.cave.draw_log import read_draw_log
 from cavefrag.cave.elements import read_frame
-from cavefrag.cave.setup import CaveSetup, draw_params, settle_params
+from cavefrag.cave.keys import draw_params, settle_params
+from cavefrag.cave.setup import CaveSetup
 from cavefrag.liggghts.dumps import dump_files
 
 SIDE_M = 40.0

@@ -11,38 +11,23 @@ it draws down (``fix insert/pack`` topping up a layer under the column top).
 
 from __future__ import annotations
 
-import ast
 import dataclasses
-import hashlib
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from cavefrag.cave.geometry import SectorGeometry
-from cavefrag.cave.kinematics import SHEAR_STRAIN_MEASURE
 from cavefrag.cave.packing import mean_element_volume_m3
 from cavefrag.comminution.energy import bulk_density
-from cavefrag.core.hashing import config_hash
-from cavefrag.core.resources import TEMPLATE_DIR, repository_file
 from cavefrag.liggghts.timestep import (
     check_timestep,
     damping_ratio,
     linear_contact_time_s,
     rayleigh_time_s,
 )
-
-HISTORY_FIELDS = (
-    "id entry_month last_month n_samples n_intervals n_invalid_intervals first_position_m last_position_m "
-    "displacement_m path_length_m mass_kg radius_m gamma stress_gamma_pa max_mean_stress_pa "
-    "max_octahedral_shear_stress_pa max_interval_mean_stress_pa slip_work_j damping_work_j rolling_work_j "
-    "months_plug months_shearing months_stagnant"
-)
-"""The per-element fields of ``histories.h5`` (:data:`cavefrag.cave.histories.ELEMENT_FIELDS`, checked
-by a test): part of the histories key, so a file without a field the hybrid reads is never reused."""
 
 BOUNDARIES = ("periodic", "walls")
 HANG_UP_IDLE_S = 600.0
@@ -80,112 +65,11 @@ FRAME_COLUMNS = (
 DRAWN_COLUMNS = ("id", "radius", "mass", "x", "y", "z")
 """Columns of the per-event files of drawn elements."""
 
-SETTLE_CONFIG_KEYS: dict[str, tuple[str, ...]] = {
-    "mine": ("rock_density_kg_m3", "bulk_porosity"),
-    "cave": ("sector", "dem"),
-    "numerics": ("rayleigh_fraction",),
-}
-"""Every config value the settle reads; the settled sector is keyed by the hash of exactly these."""
-DRAW_CONFIG_KEYS: dict[str, tuple[str, ...]] = {
-    "mine": ("draw_rate_t_per_day", "report_months"),
-    "cave": ("draw",),
-}
-"""What the draw reads in addition; a schedule change re-runs the draw, not the fill."""
 NO_DRAW = {"mine": {"draw_rate_t_per_day": 300.0, "report_months": [1.0]},
            "cave": {"draw": {"rate_factors": None, "event_steps": 400, "extraction_height_m": None,
                              "sample_every_events": 1, "energy_every_steps": 100,
                              "warm_up_columns": 0.0}}}  # fmt: skip
 """Draw values of a setup that only settles (they do not enter the settle deck)."""
-
-
-def _select(cfg: Mapping[str, Any], keys: Mapping[str, tuple[str, ...]]) -> dict[str, dict[str, Any]]:
-    """The ``keys`` of ``cfg`` with every mapping below them in sorted key order: the same values give the
-    same params whatever order the config files wrote them in (Snakemake compares params with their order,
-    so a shared DEM run would otherwise re-run for a mine that orders a section differently)."""
-    return {section: {k: _sorted(cfg[section][k]) for k in names} for section, names in keys.items()}
-
-
-def _sorted(value: Any) -> Any:
-    if isinstance(value, Mapping):
-        return {k: _sorted(value[k]) for k in sorted(value)}
-    if isinstance(value, list):
-        return [_sorted(v) for v in value]
-    return value
-
-
-def settle_params(cfg: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
-    """The settle's values of a validated config: ``{section: {key: value}}``. They include the MPI
-    ranks (``cave.dem.ranks``): the fill is the same at any rank count (:mod:`cavefrag.cave.packing`),
-    but the floating-point sums of the forces, and so the trajectories, change with the decomposition."""
-    return _select(cfg, SETTLE_CONFIG_KEYS)
-
-
-DECK_SOURCES = (
-    TEMPLATE_DIR / "cave_sector.in",
-    Path(__file__).with_name("packing.py"),
-    Path(__file__).with_name("deck.py"),
-    Path(__file__).with_name("geometry.py"),
-    Path(__file__).with_name("energy_dumps.py"),
-)
-"""The deck template and the modules that write its slot values, the element files and the meshes it
-reads: their text is part of every cave DEM key, so a change of the deck re-runs the DEM."""
-
-
-def deck_fingerprint() -> str:
-    """SHA-256 of :data:`DECK_SOURCES` (in order), a Python module's import statements left out (where
-    a name is imported from moves with the package's layout, not with the deck)."""
-    digest = hashlib.sha256()
-    for path in DECK_SOURCES:
-        text = repository_file(path).read_text()
-        digest.update((without_imports(text) if path.suffix == ".py" else text).encode())
-    return digest.hexdigest()
-
-
-def without_imports(source: str) -> str:
-    """Python ``source`` without its module-level ``import``/``from … import`` statements and blank lines."""
-    lines = source.splitlines(keepends=True)
-    for node in reversed(ast.parse(source).body):
-        if isinstance(node, ast.Import | ast.ImportFrom):
-            del lines[node.lineno - 1 : node.end_lineno]
-    return "".join(line for line in lines if line.strip())
-
-
-def draw_params(cfg: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
-    """The draw's own values of a validated config (besides :func:`settle_params`)."""
-    return _select(cfg, DRAW_CONFIG_KEYS)
-
-
-@dataclass(frozen=True)
-class CaveDemKeys:
-    """What the settle, the draw and the histories of one config read, and the hashes that key their
-    results (each run re-runs only when what it reads changes)."""
-
-    settle: dict[str, Any]
-    draw: dict[str, Any]
-    zones: dict[str, Any]
-
-    @classmethod
-    def from_config(cls, cfg: Mapping[str, Any]) -> CaveDemKeys:
-        return cls(settle_params(cfg), draw_params(cfg), dict(cfg["cave"]["zones"]))
-
-    @property
-    def settle_hash(self) -> str:
-        return config_hash({"values": self.settle, "deck": deck_fingerprint()})
-
-    @property
-    def draw_hash(self) -> str:
-        return config_hash({"settle": self.settle, "draw": self.draw})
-
-    @property
-    def histories_hash(self) -> str:
-        return config_hash(
-            {
-                "draw": self.draw_hash,
-                "zones": self.zones,
-                "strain": SHEAR_STRAIN_MEASURE,
-                "fields": HISTORY_FIELDS,
-            }
-        )
 
 
 @dataclass(frozen=True)
@@ -223,8 +107,8 @@ class CaveSetup:
     def from_config(
         cls, settle: Mapping[str, Mapping[str, Any]], draw: Mapping[str, Mapping[str, Any]] | None = None
     ) -> CaveSetup:
-        """From :func:`settle_params` and :func:`draw_params` of a validated config (no ``draw``: a
-        setup that only settles)."""
+        """From :func:`~cavefrag.cave.keys.settle_params` and :func:`~cavefrag.cave.keys.draw_params`
+        of a validated config (no ``draw``: a setup that only settles)."""
         draw = draw or NO_DRAW
         mine = {**settle["mine"], **draw["mine"]}
         numerics = settle["numerics"]

@@ -16,7 +16,7 @@ from cavefrag.charts.common import save_png as _save
 
 def sensitivity_chart(table: Any, path: str | Path, *, title: str = "") -> Path:
     """Sobol first-order (S1) and total (ST) indices with their confidence intervals, one panel per
-    forecast (``table``: the rows of :func:`cavefrag.studies.uncertainty.sensitivity_table`)."""
+    forecast (``table``: the rows of :func:`cavefrag.studies.uncertainty.study.sensitivity_table`)."""
     groups = list(table.groupby(["stage", "statistic"], sort=False))
     if not groups:
         raise ValueError("the sensitivity table is empty")

@@ -20,8 +20,7 @@ from cavefrag.config.input_files import check_input_files
 from cavefrag.core.errors import ConfigError, key_value
 from cavefrag.hybrid import checks as hybrid_checks
 from cavefrag.shear_cell import checks as shear_cell_checks
-from cavefrag.studies.settings import check_study_settings
-from cavefrag.studies.uncertain_inputs import check_uncertainty
+from cavefrag.studies.checks import check_study_settings, check_uncertainty
 
 T = TypeVar("T")
 

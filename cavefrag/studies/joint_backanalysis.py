@@ -11,12 +11,14 @@ is evaluated on a grid (no sampler): ξ log-uniform on ``measured.xi_bounds``; e
 normal scores of its prior (value = prior quantile Φ(z), weight = the normal density of z, so any of
 the uncertainty section's distributions works); ρ, the AR(1) correlation of the sieving error model
 (:mod:`cavefrag.hybrid.sieving_error`: residuals of passing, σ integrated out), on its own nodes. The
-forward model is the uncertainty study's :class:`~cavefrag.studies.propagation.SampledModel` (the
-DEM histories fixed), run once on :data:`XI_MODEL_NODES` ξ × :data:`MODEL_SCORES` per nuisance
-(:class:`PredictionGrid`, independent of the data); the posterior is first found on those nodes,
-then resolved on :data:`XI_FINE_NODES` ξ and as many nodes as :data:`FINE_SCORES` per nuisance,
-each axis over the model nodes that hold the posterior's mass, the predictions there by cubic
-splines along each axis (tested against the model).
+forward model is the uncertainty study's
+:class:`~cavefrag.studies.uncertainty.propagation.SampledModel` (the DEM histories fixed), run once
+on :data:`~cavefrag.studies.joint_predictions.XI_MODEL_NODES` ξ ×
+:data:`~cavefrag.studies.joint_predictions.MODEL_SCORES` per nuisance
+(:class:`~cavefrag.studies.joint_predictions.PredictionGrid`, independent of the data); the
+posterior is first found on those nodes, then resolved on :data:`XI_FINE_NODES` ξ and as many nodes
+as :data:`FINE_SCORES` per nuisance, each axis over the model nodes that hold the posterior's mass,
+the predictions there by cubic splines along each axis (tested against the model).
 
 Reported: ξ's marginal median and equal-tailed interval, each nuisance's, the posterior correlation
 of ln ξ with each nuisance (ln of its value), ρ's posterior mean, and flags: an interval end on a
@@ -27,7 +29,7 @@ from that input, only a combination of the two).
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -35,45 +37,26 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy import interpolate, stats
 
-from cavefrag.comminution import psd
-from cavefrag.core.stages import CAVE_STAGES
 from cavefrag.hybrid import sieving_error
-from cavefrag.hybrid.sieving_error import (
-    ar1_quadratic_forms,
-    interpolation_operator,
-    log_likelihood,
+from cavefrag.hybrid.sieving_error import ar1_quadratic_forms, log_likelihood
+from cavefrag.studies.joint_predictions import (
+    MODEL_SCORES,
+    XI_MODEL_NODES,
+    Campaign,
+    PredictionGrid,
+    nuisance_values,
 )
-from cavefrag.studies.propagation import CHUNK_VALUES, SampledModel
-from cavefrag.studies.uncertain_inputs import XI_KEY, UncertainInput
+from cavefrag.studies.uncertainty.input_keys import XI_KEY
 
-MODEL_SCORES = np.linspace(-3.5, 3.5, 15)
-"""Normal scores of each nuisance input's model nodes (prior quantiles Φ(z))."""
 FINE_SCORES = np.linspace(-3.5, 3.5, 29)
 """Nuisance nodes of the final posterior: this many, over the model nodes that hold its mass (the
 full range shown here; predictions by cubic spline)."""
-XI_MODEL_NODES = 33
-"""Model runs along ln ξ over the search bounds."""
 XI_FINE_NODES = 61
 """ξ nodes of the final posterior, over the model nodes that hold its mass (cubic spline in ln ξ)."""
 MASS_CUT = 1e-4
 """The final axes span the model nodes whose marginal posterior exceeds this share of the largest."""
 TRADE_OFF = 0.8
 """|corr(ln ξ, nuisance)| from which ξ and that input are flagged as not separable by the data."""
-DRAWPOINT = 1 + CAVE_STAGES.index("drawpoint")
-
-
-@dataclass(frozen=True)
-class Campaign:
-    """One measured sieving: its window's row in the model's windows, sieve sizes (m, descending)
-    and cumulative passing (fractions)."""
-
-    window_row: int
-    sizes_m: NDArray[np.float64]
-    passing: NDArray[np.float64]
-
-    @property
-    def n_points(self) -> int:
-        return int(self.sizes_m.size)
 
 
 def trapezoid_log_weights(count: int, density: NDArray[np.float64] | None = None) -> NDArray[np.float64]:
@@ -82,64 +65,6 @@ def trapezoid_log_weights(count: int, density: NDArray[np.float64] | None = None
     weights = np.ones(count) if density is None else np.asarray(density, dtype=float).copy()
     weights[[0, -1]] *= 0.5
     return np.log(weights / weights.sum())
-
-
-def nuisance_values(item: UncertainInput, scores: NDArray[np.float64]) -> NDArray[np.float64]:
-    """The prior quantiles of ``item`` at normal scores ``scores``."""
-    if item.distribution.is_point:
-        raise ValueError(f"{item.key}: its uncertainty distribution is a point; it cannot be fitted")
-    return item.distribution.ppf(stats.norm.cdf(scores))
-
-
-@dataclass(frozen=True)
-class PredictionGrid:
-    """The model's drawpoint passing (ξ nodes, nuisance nodes …, windows, n) at :data:`XI_MODEL_NODES`
-    log-spaced ξ over ``bounds`` and every nuisance at :data:`MODEL_SCORES`: what a fit needs from
-    the model, independent of the data (so one grid serves every campaign of a benchmark)."""
-
-    bounds: tuple[float, float]
-    nuisances: tuple[UncertainInput, ...]
-    passing: NDArray[np.float64]
-    grid_upper_m: NDArray[np.float64]
-
-    @classmethod
-    def build(
-        cls, model: SampledModel, bounds: tuple[float, float], nuisances: Sequence[UncertainInput]
-    ) -> PredictionGrid:
-        low, high = (float(b) for b in bounds)
-        if not 0.0 < low < high:
-            raise ValueError(f"ξ bounds must satisfy 0 < low < high, got [{low!r}, {high!r}]")
-        axes = [
-            np.geomspace(low, high, XI_MODEL_NODES),
-            *(nuisance_values(n, MODEL_SCORES) for n in nuisances),
-        ]
-        keys = [XI_KEY, *(n.key for n in nuisances)]
-        mesh = np.meshgrid(*axes, indexing="ij")
-        flat = {key: m.ravel() for key, m in zip(keys, mesh, strict=True)}
-        count = mesh[0].size
-        per_sample = max(model.pairs.count * model.grid.n, model.elements.masses_kg.size)
-        chunk = int(max(1, min(2048, CHUNK_VALUES // per_sample)))
-        out = np.empty((count, len(model.elements.window_labels), model.grid.n))
-        for start in range(0, count, chunk):
-            stop = min(count, start + chunk)
-            out[start:stop] = psd.passing(
-                model.cave_stages({k: v[start:stop] for k, v in flat.items()})[:, :, DRAWPOINT]
-            )
-        passing = out.reshape(*mesh[0].shape, *out.shape[1:])
-        return cls((low, high), tuple(nuisances), passing, np.asarray(model.grid.upper_m, dtype=float))
-
-    @property
-    def log_xi(self) -> NDArray[np.float64]:
-        return np.linspace(math.log(self.bounds[0]), math.log(self.bounds[1]), XI_MODEL_NODES)
-
-    @property
-    def model_runs(self) -> int:
-        return int(np.prod(self.passing.shape[:-2]))
-
-    def at_sieves(self, campaign: Campaign) -> NDArray[np.float64]:
-        """Predicted passing at the campaign's sieves on the model nodes (ξ, nuisances …, m)."""
-        weights, offset = interpolation_operator(self.grid_upper_m, campaign.sizes_m)
-        return self.passing[..., campaign.window_row, :] @ weights.T + offset
 
 
 def log_posterior(
@@ -343,32 +268,11 @@ def _with_message(fit: JointFit) -> JointFit:
     return JointFit(**{**fit.__dict__, "message": text})
 
 
-def least_squares_predictor(
-    model: SampledModel, campaigns: Sequence[Campaign]
-) -> tuple[Callable[[float], NDArray[np.float64]], Callable[[], int]]:
-    """``predict(ξ)`` for :func:`cavefrag.hybrid.backanalysis.fit_xi` (drawpoint passing of each
-    campaign's window, every other input at the config's value) and a count of its calls."""
-    rows = [c.window_row for c in campaigns]
-    calls = [0]
-
-    def predict(xi: float) -> NDArray[np.float64]:
-        calls[0] += 1
-        retained = model.cave_stages({XI_KEY: np.array([xi])})[0, :, DRAWPOINT]
-        return psd.passing(retained)[rows]
-
-    return predict, lambda: calls[0]
-
-
 __all__ = [
-    "MODEL_SCORES",
     "TRADE_OFF",
-    "Campaign",
     "JointFit",
-    "PredictionGrid",
     "fit_joint",
-    "least_squares_predictor",
     "log_posterior",
     "log_quantiles",
-    "nuisance_values",
     "trapezoid_log_weights",
 ]

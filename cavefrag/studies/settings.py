@@ -15,11 +15,6 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any, Literal
 
-from cavefrag.cave.checks import check_cave_sector
-from cavefrag.comminution.checks import check_size_class_count
-from cavefrag.core.schema import load_schema
-from cavefrag.shear_cell.setup import ShearCellSetup, dem_params
-
 STUDIES = ("shear_cell", "cave", "comminution")
 
 
@@ -157,31 +152,3 @@ def study_settings(cfg: Mapping[str, Any], study: str) -> list[Setting]:
                 )
             )
     return settings
-
-
-def check_study_settings(cfg: Mapping[str, Any]) -> None:
-    """Every setting of every study can be built, before anything runs: the cave study's sector keys
-    against the ``cave.sector`` schema, then each setting's own checks (timestep against the critical
-    times, drawbell geometry, the cave's memory estimate, size-class count). Raises ValueError
-    naming the setting."""
-    import jsonschema
-
-    sector_schema = load_schema()["properties"]["cave"]["properties"]["sector"]
-    sector_schema = {k: v for k, v in sector_schema.items() if k != "default"}
-    try:
-        jsonschema.validate(dict(cfg["speed_accuracy"]["cave"]["sector"]), sector_schema)
-    except jsonschema.ValidationError as exc:
-        raise ValueError(f"config key 'speed_accuracy.cave.sector': {exc.message}") from None
-    build = {
-        "shear_cell": lambda c: ShearCellSetup.from_config(dem_params(c)),
-        "cave": check_cave_sector,  # the sector's own checks, its memory estimate included
-        "comminution": lambda c: check_size_class_count(c["size_classes"]),
-    }
-    for study in STUDIES:
-        for setting in study_settings(cfg, study):
-            try:
-                build[study](setting.config)
-            except ValueError as exc:
-                raise ValueError(
-                    f"config key 'speed_accuracy.{study}.{setting.knob}' = {setting.value:g}: {exc}"
-                ) from None

@@ -12,7 +12,8 @@ import numpy as np
 import pytest
 
 from cavefrag.cave import geometry as geo
-from cavefrag.cave.setup import CaveSetup, settle_params
+from cavefrag.cave.keys import settle_params
+from cavefrag.cave.setup import CaveSetup
 from cavefrag.config import load_config
 from cavefrag.liggghts.meshes import write_stl
 from cavefrag.liggghts.runner import run_liggghts

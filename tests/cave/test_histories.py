@@ -338,6 +338,6 @@ def test_tension_adds_no_shear_work(tmp_path):
 
 def test_the_histories_key_names_every_element_field():
     """A new or renamed field must change the histories key (cached files lacking it are not reused)."""
-    from cavefrag.cave.setup import HISTORY_FIELDS
+    from cavefrag.cave.keys import HISTORY_FIELDS
 
     assert " ".join(histories.ELEMENT_FIELDS) == HISTORY_FIELDS

@@ -13,8 +13,9 @@ import pytest
 
 from cavefrag.cave.deck import layer_size
 from cavefrag.cave.draw_log import read_draw_log
+from cavefrag.cave.keys import draw_params, settle_params
 from cavefrag.cave.runs import run_draw, run_settle
-from cavefrag.cave.setup import CaveSetup, draw_params, settle_params
+from cavefrag.cave.setup import CaveSetup
 from cavefrag.config import load_config
 from cavefrag.core.schema import load_schema
 

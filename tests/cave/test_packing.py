@@ -20,6 +20,7 @@ from cavefrag.cave.deck import (
     layer_slab,
     settle_layer_count,
 )
+from cavefrag.cave.keys import draw_params, settle_params
 from cavefrag.cave.packing import (
     DRAW_STREAM,
     FILL_STREAM,
@@ -30,7 +31,7 @@ from cavefrag.cave.packing import (
     random_packing,
     write_data_file,
 )
-from cavefrag.cave.setup import CaveSetup, draw_params, settle_params
+from cavefrag.cave.setup import CaveSetup
 from cavefrag.config import load_config
 
 REPO = Path(__file__).resolve().parents[2]

@@ -9,8 +9,9 @@ import numpy as np
 import pytest
 
 from cavefrag.cave.deck import KE_TOLERANCE, SETTLE_EXTENSIONS, SETTLE_FILES, TEMPLATE, deck_values
+from cavefrag.cave.keys import settle_params
 from cavefrag.cave.runs import SettleError, check_settled, settle_state
-from cavefrag.cave.setup import CaveSetup, settle_params
+from cavefrag.cave.setup import CaveSetup
 from cavefrag.config import load_config
 from cavefrag.liggghts.decks import render_template
 

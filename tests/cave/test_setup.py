@@ -12,14 +12,8 @@ from cavefrag.cave.draw_log import DrawLog
 from cavefrag.cave.elements import drawn_loading
 from cavefrag.cave.geometry import drawbell_floor, gates, horizontal_projected_area_m2, normals
 from cavefrag.cave.histories import WORK_FIELDS
-from cavefrag.cave.setup import (
-    DAYS_PER_MONTH,
-    MIN_OPENING_DIAMETERS,
-    CaveSetup,
-    air_gap_at,
-    draw_params,
-    settle_params,
-)
+from cavefrag.cave.keys import draw_params, settle_params
+from cavefrag.cave.setup import DAYS_PER_MONTH, MIN_OPENING_DIAMETERS, CaveSetup, air_gap_at
 from cavefrag.config import load_config
 
 REPO = Path(__file__).resolve().parents[2]
@@ -54,59 +48,6 @@ def test_drawbell_floor_and_gates_cover_the_footprint_with_upward_normals():
     assert np.all(normals(floor)[:, 2] > 0.0) and np.all(normals(closed)[:, 2] == 1.0)
     with pytest.raises(ValueError, match="leaves no drawbell slope"):
         drawbell_floor(g, 0.5 * (g.spacing_x_m - g.opening_m))
-
-
-def test_the_dem_keys_hold_the_rank_count_and_the_deck_text(tmp_path, monkeypatch):
-    """A run at one rank count is never reused for another (the trajectories differ in their last
-    digits), and a change of the deck or of what writes its element files re-runs the DEM."""
-    import copy
-
-    from cavefrag.cave import setup as cave_setup
-
-    cfg = load_config(REPO / "config" / "ci.yaml")
-    settle, draw = (
-        cave_setup.CaveDemKeys.from_config(cfg).settle_hash,
-        cave_setup.CaveDemKeys.from_config(cfg).draw_hash,
-    )
-    other = copy.deepcopy(cfg)
-    other["cave"]["dem"]["ranks"] = 3
-    assert cave_setup.CaveDemKeys.from_config(other).settle_hash != settle
-    assert cave_setup.CaveDemKeys.from_config(other).draw_hash != draw
-    assert cave_setup.CaveDemKeys.from_config(copy.deepcopy(cfg)).settle_hash == settle
-    edited = tmp_path / "cave_sector.in"
-    edited.write_text(cave_setup.DECK_SOURCES[0].read_text() + "# an edit\n")
-    monkeypatch.setattr(cave_setup, "DECK_SOURCES", (edited, *cave_setup.DECK_SOURCES[1:]))
-    assert cave_setup.CaveDemKeys.from_config(cfg).settle_hash != settle
-
-
-def test_deck_key_ignores_where_names_are_imported_from(tmp_path, monkeypatch):
-    """Moving an import (a layout change) keeps the DEM key; a change of the code that writes the deck
-    re-keys it."""
-    from cavefrag.cave import setup as cave_setup
-
-    deck_py = next(p for p in cave_setup.DECK_SOURCES if p.name == "deck.py")
-    index = cave_setup.DECK_SOURCES.index(deck_py)
-    before = cave_setup.deck_fingerprint()
-    text = deck_py.read_text()
-    first_import = next(
-        line for line in text.splitlines() if line.startswith("from cavefrag.") and not line.endswith("(")
-    )
-
-    def fingerprint_with(edited_text):
-        edited = tmp_path / "deck.py"
-        edited.write_text(edited_text)
-        sources = list(cave_setup.DECK_SOURCES)
-        sources[index] = edited
-        monkeypatch.setattr(cave_setup, "DECK_SOURCES", tuple(sources))
-        return cave_setup.deck_fingerprint()
-
-    moved = text.replace(first_import + "\n", "").replace(
-        "from __future__ import annotations\n", "from __future__ import annotations\n\n" + first_import + "\n"
-    )
-    assert moved != text and fingerprint_with(moved) == before
-    multi_line = text.replace(first_import, first_import.replace(" import ", " import (\n    ") + ",\n)")
-    assert fingerprint_with(multi_line) == before
-    assert fingerprint_with(text + "\nEXTRA_SLOT = 1\n") != before
 
 
 def test_energy_frames_must_divide_the_event():

@@ -1,6 +1,7 @@
 # Config validation and the names and paths every rule shares.
 from cavefrag.cave.isolated_draw import isolated_draw_params
-from cavefrag.cave.setup import CaveDemKeys, CaveSetup, deck_fingerprint
+from cavefrag.cave.keys import CaveDemKeys, deck_fingerprint
+from cavefrag.cave.setup import CaveSetup
 from cavefrag.core.hashing import config_hash
 from cavefrag.config import validate_workflow_config
 from cavefrag.core.stages import PRIMARY_STAGE, SAG_FEED_STAGE
@@ -10,7 +11,7 @@ from cavefrag.hybrid.windows import reporting_windows
 from cavefrag.shear_cell.runs import expected_read_memory_mb
 from cavefrag.shear_cell.setup import ShearCellSetup, dem_params
 from cavefrag.studies.settings import study_settings
-from cavefrag.studies.uncertain_inputs import active_inputs
+from cavefrag.studies.uncertainty.inputs import active_inputs
 
 # The given --configfile(s) re-read strictly (UTF-8, no duplicate keys), validated with the same
 # one-line messages as cavefrag.config.load_config (overlay `base:` chains and --config overrides
@@ -121,7 +122,7 @@ def xi_b_input(wildcards):
 # ==== Uncertainty bands and sensitivity (workflow/rules/uncertainty.smk) ==========================
 UNCERTAINTY = config["uncertainty"]
 # what the sampled model of the uncertainty study and of the back-analysis reads
-# (cavefrag.studies.uncertainty.model_config turns it back into a config)
+# (cavefrag.studies.uncertainty.study.model_config turns it back into a config)
 MODEL_PARAMS = {
     **HYBRID_PARAMS,
     "cave_extra": {k: config["cave"][k] for k in ("loading", "oversize_m")},

@@ -14,7 +14,7 @@ from cavefrag.core.files import write_json
 from cavefrag.core.logsetup import log_to
 from cavefrag.hybrid.measured import read_measured_psd
 from cavefrag.hybrid.precision import error_record, p80_text, rounded, window_errors
-from cavefrag.studies.uncertainty import band_label, read_bands
+from cavefrag.studies.uncertainty.study import band_label, read_bands
 
 log = log_to(snakemake.log[0])
 windows, stages, oversize_m = snakemake.params.windows, snakemake.params.stages, snakemake.params.oversize_m

@@ -5,7 +5,7 @@ from cavefrag.comminution import psd
 from cavefrag.comminution.psd_table import read_psd_csv
 from cavefrag.core.logsetup import log_to
 from cavefrag.hybrid.measured import read_measured_psd
-from cavefrag.studies.uncertainty import band_label, read_bands
+from cavefrag.studies.uncertainty.study import band_label, read_bands
 
 log = log_to(snakemake.log[0])
 grid, primary = read_psd_csv(snakemake.input.primary)

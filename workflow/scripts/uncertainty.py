@@ -12,8 +12,8 @@ from cavefrag.comminution.psd_table import read_psd_csv
 from cavefrag.core.files import write_dataframe_csv, write_json
 from cavefrag.core.logsetup import log_to
 from cavefrag.core.progress import Progress
-from cavefrag.studies.propagation import propagate
-from cavefrag.studies.uncertainty import (
+from cavefrag.studies.uncertainty.propagation import propagate
+from cavefrag.studies.uncertainty.study import (
     SENSITIVITY_OUTPUTS,
     UncertaintyStudy,
     band_table,

@@ -11,13 +11,9 @@ from cavefrag.core.files import file_record, write_json
 from cavefrag.core.logsetup import log_to
 from cavefrag.hybrid.backanalysis import fit_xi
 from cavefrag.hybrid.measured import read_measured_psd
-from cavefrag.studies.joint_backanalysis import (
-    Campaign,
-    PredictionGrid,
-    fit_joint,
-    least_squares_predictor,
-)
-from cavefrag.studies.uncertainty import UncertaintyStudy, model_config
+from cavefrag.studies.joint_backanalysis import fit_joint
+from cavefrag.studies.joint_predictions import Campaign, PredictionGrid, least_squares_predictor
+from cavefrag.studies.uncertainty.study import UncertaintyStudy, model_config
 
 log = log_to(snakemake.log[0])
 params, given = snakemake.params, snakemake.input

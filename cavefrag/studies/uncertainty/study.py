@@ -1,9 +1,10 @@
 """How far to trust a forecast: P5/P50/P95 bands of every sampled PSD and statistic, and Sobol
 sensitivity indices (SALib; Saltelli 2002, Saltelli et al. 2010, Jansen 1999) of the key forecasts.
 
-The samples and the model runs are :mod:`cavefrag.studies.uncertain_inputs` and
-:mod:`cavefrag.studies.propagation`; this module turns their arrays into the tables the workflow
-writes (SI units, and % where a column says so).
+The inputs, their samples and the model runs are :mod:`cavefrag.studies.uncertainty.inputs`,
+:mod:`cavefrag.studies.uncertainty.sampling` and :mod:`cavefrag.studies.uncertainty.propagation`;
+this module turns their arrays into the tables the workflow writes (SI units, and % where a column
+says so).
 """
 
 from __future__ import annotations
@@ -24,15 +25,13 @@ from cavefrag.core.stages import SAG_FEED_STAGE
 from cavefrag.hybrid.prediction import DrawnSector
 from cavefrag.hybrid.products import nominal_loading
 from cavefrag.hybrid.windows import element_loading, shear_efficiency
-from cavefrag.studies.propagation import STATISTICS, DrawnElements, Propagated, SampledModel
-from cavefrag.studies.uncertain_inputs import (
+from cavefrag.studies.uncertainty.inputs import UncertainInput, derived_xi, resolve_inputs
+from cavefrag.studies.uncertainty.propagation import STATISTICS, DrawnElements, Propagated, SampledModel
+from cavefrag.studies.uncertainty.sampling import (
     InputSamples,
-    UncertainInput,
     check_samples,
     correlation_matrix,
-    derived_xi,
     posterior_correlations,
-    resolve_inputs,
     sample_inputs,
 )
 

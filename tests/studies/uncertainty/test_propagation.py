@@ -5,7 +5,6 @@ indices match closed forms."""
 from __future__ import annotations
 
 import copy
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -20,12 +19,12 @@ from cavefrag.core.schema import load_schema
 from cavefrag.core.stages import CAVE_STAGES
 from cavefrag.hybrid.products import CaveMaterial, ElementLoading
 from cavefrag.hybrid.windows import window_products
-from cavefrag.studies.propagation import DrawnElements, SampledModel, propagate
-from cavefrag.studies.uncertain_inputs import correlation_matrix, resolve_inputs, sample_inputs
-from cavefrag.studies.uncertainty import band_table, output_values, sobol_indices
+from cavefrag.studies.uncertainty.inputs import resolve_inputs
+from cavefrag.studies.uncertainty.propagation import DrawnElements, SampledModel, propagate
+from cavefrag.studies.uncertainty.sampling import correlation_matrix, sample_inputs
+from cavefrag.studies.uncertainty.study import band_table, output_values, sobol_indices
+from tests.studies.mines import REPO, WINDOWS, broad_elements, default_mine
 
-REPO = Path(__file__).resolve().parents[2]
-WINDOWS = ("00-06mo", "06-12mo")
 D_MAX_STEP = 1e-4
 """Largest fall of a passing fraction when ξ grows: Hardin's rotation about the product's d_max (a
 sieve, :func:`cavefrag.comminution.compression.largest_size_m`) steps when d_max moves down one
@@ -34,22 +33,13 @@ sieve, :func:`cavefrag.comminution.compression.largest_size_m`) steps when d_max
 
 @pytest.fixture(scope="module")
 def mine() -> dict:
-    return yaml.safe_load((REPO / "config" / "config.yaml").read_text())
+    return default_mine()
 
 
 @pytest.fixture(scope="module")
 def elements(mine) -> DrawnElements:
     """300 drawn elements with a broad loading, the config's air gap, in two windows."""
-    rng = np.random.default_rng(7)
-    spread = ElementLoading.random_spread(300, rng)
-    loading = ElementLoading(
-        fall_height_m=np.full(300, mine["cave"]["air_gap_m"]),
-        normal_stress_pa=spread.normal_stress_pa,
-        shear_strain=spread.shear_strain,
-        octahedral_stress_pa=spread.octahedral_stress_pa,
-        void_ratio=np.full(300, void_ratio_from_porosity(0.35)),
-    )
-    return DrawnElements(loading, rng.uniform(5e3, 2e4, 300), rng.integers(0, 2, 300), WINDOWS)
+    return broad_elements(mine["cave"]["air_gap_m"], 300, seed=7)
 
 
 def configured(mine: dict, inputs: dict, **section) -> dict:

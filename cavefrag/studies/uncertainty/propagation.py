@@ -45,7 +45,8 @@ from cavefrag.comminution.energy import (
 from cavefrag.core.stages import CAVE_STAGES, PRIMARY_STAGE, SAG_FEED_STAGE
 from cavefrag.hybrid.products import CaveMaterial, ElementEnergies, ElementLoading, loading_bins
 from cavefrag.hybrid.windows import LoadingPairs
-from cavefrag.studies.uncertain_inputs import A_TIMES_B_KEY, XI_KEY, InputSamples
+from cavefrag.studies.uncertainty.input_keys import A_TIMES_B_KEY, XI_KEY
+from cavefrag.studies.uncertainty.sampling import InputSamples
 
 MASS_TOLERANCE = 1e-12
 """Largest |Σ retained − 1| of any sampled PSD (mass conservation per sample, window and stage)."""

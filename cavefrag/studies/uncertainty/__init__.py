@@ -1,0 +1,1 @@
+"""How far to trust a forecast: uncertain inputs, their samples, their propagation and the study."""

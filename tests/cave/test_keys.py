@@ -1,0 +1,59 @@
+"""The cave DEM keys: a run at another rank count or with another deck is never reused, and moving an
+import of a deck module keeps the key."""
+
+from __future__ import annotations
+
+import copy
+from pathlib import Path
+
+from cavefrag.cave import keys as cave_keys
+from cavefrag.config import load_config
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+def test_the_dem_keys_hold_the_rank_count_and_the_deck_text(tmp_path, monkeypatch):
+    """A run at one rank count is never reused for another (the trajectories differ in their last
+    digits), and a change of the deck or of what writes its element files re-runs the DEM."""
+    cfg = load_config(REPO / "config" / "ci.yaml")
+    settle, draw = (
+        cave_keys.CaveDemKeys.from_config(cfg).settle_hash,
+        cave_keys.CaveDemKeys.from_config(cfg).draw_hash,
+    )
+    other = copy.deepcopy(cfg)
+    other["cave"]["dem"]["ranks"] = 3
+    assert cave_keys.CaveDemKeys.from_config(other).settle_hash != settle
+    assert cave_keys.CaveDemKeys.from_config(other).draw_hash != draw
+    assert cave_keys.CaveDemKeys.from_config(copy.deepcopy(cfg)).settle_hash == settle
+    edited = tmp_path / "cave_sector.in"
+    edited.write_text(cave_keys.DECK_SOURCES[0].read_text() + "# an edit\n")
+    monkeypatch.setattr(cave_keys, "DECK_SOURCES", (edited, *cave_keys.DECK_SOURCES[1:]))
+    assert cave_keys.CaveDemKeys.from_config(cfg).settle_hash != settle
+
+
+def test_deck_key_ignores_where_names_are_imported_from(tmp_path, monkeypatch):
+    """Moving an import (a layout change) keeps the DEM key; a change of the code that writes the deck
+    re-keys it."""
+    deck_py = next(p for p in cave_keys.DECK_SOURCES if p.name == "deck.py")
+    index = cave_keys.DECK_SOURCES.index(deck_py)
+    before = cave_keys.deck_fingerprint()
+    text = deck_py.read_text()
+    first_import = next(
+        line for line in text.splitlines() if line.startswith("from cavefrag.") and not line.endswith("(")
+    )
+
+    def fingerprint_with(edited_text):
+        edited = tmp_path / "deck.py"
+        edited.write_text(edited_text)
+        sources = list(cave_keys.DECK_SOURCES)
+        sources[index] = edited
+        monkeypatch.setattr(cave_keys, "DECK_SOURCES", tuple(sources))
+        return cave_keys.deck_fingerprint()
+
+    moved = text.replace(first_import + "\n", "").replace(
+        "from __future__ import annotations\n", "from __future__ import annotations\n\n" + first_import + "\n"
+    )
+    assert moved != text and fingerprint_with(moved) == before
+    multi_line = text.replace(first_import, first_import.replace(" import ", " import (\n    ") + ",\n)")
+    assert fingerprint_with(multi_line) == before
+    assert fingerprint_with(text + "\nEXTRA_SLOT = 1\n") != before
