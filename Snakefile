@@ -13,6 +13,7 @@ report: "workflow/report/workflow.rst"
 
 
 include: "workflow/rules/common.smk"
+include: "workflow/rules/paths.smk"
 include: "workflow/rules/comminution.smk"
 include: "workflow/rules/cave.smk"
 include: "workflow/rules/shear_cell.smk"

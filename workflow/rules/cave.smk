@@ -3,76 +3,84 @@
 # stages per window.
 
 
+# The DEM stages, one rule each, keyed by the hashes in their paths: this mine's runs under
+# results/cave/; the speed-against-accuracy study reuses each rule for its settings under its own root
+# with its own params (`use rule ... as study_...`, workflow/rules/studies.smk).
+
+
+rule cave_settle:
+    output:
+        restart=f"{SETTLE_DIR}/settled.restart",
+        summary=f"{SETTLE_DIR}/settle.json",
+    params:
+        settle=CAVE_SETTLE,
+        config_hash=SETTLE_HASH,
+    log:
+        f"{settle_dir(CAVE_LOGS_ROOT, SETTLE_HASH)}/settle.log",
+    benchmark:
+        f"{CAVE_ROOT}/benchmarks/settle_{SETTLE_HASH}.tsv"
+    priority: CAVE_DEM_PRIORITY
+    threads: LIGGGHTS_RANKS["cave"]
+    resources:
+        **mpi_resources("cave"),
+    conda:
+        "../envs/cavefrag.yaml"
+    script:
+        "../scripts/cave_settle.py"
+
+
+rule cave_draw:
+    input:
+        restart=f"{SETTLE_DIR}/settled.restart",
+        settle=f"{SETTLE_DIR}/settle.json",
+    output:
+        summary=f"{DRAW_DIR}/draw.json",
+        frames=temp(directory(f"{DRAW_DIR}/frames")),  # deleted once the histories exist
+        drawn=directory(f"{DRAW_DIR}/drawn"),
+    params:
+        settle=CAVE_SETTLE,
+        draw=CAVE_KEYS.draw,
+        config_hash=DRAW_HASH,
+    log:
+        f"{settle_dir(CAVE_LOGS_ROOT, SETTLE_HASH)}/draw_{DRAW_HASH}.log",
+    benchmark:
+        f"{CAVE_ROOT}/benchmarks/draw_{DRAW_HASH}.tsv"
+    priority: CAVE_DEM_PRIORITY
+    threads: LIGGGHTS_RANKS["cave"]
+    resources:
+        **mpi_resources("cave"),
+    conda:
+        "../envs/cavefrag.yaml"
+    script:
+        "../scripts/cave_draw.py"
+
+
+rule cave_histories:
+    input:
+        draw=f"{DRAW_DIR}/draw.json",
+        frames=f"{DRAW_DIR}/frames",
+        drawn=f"{DRAW_DIR}/drawn",
+    output:
+        histories=f"{HISTORIES_DIR}/histories.h5",
+        draw_log=f"{HISTORIES_DIR}/draw_log.csv",
+        summary=f"{HISTORIES_DIR}/histories.json",
+    params:
+        settle=CAVE_SETTLE,
+        draw=CAVE_KEYS.draw,
+        zones=CAVE_KEYS.zones,
+        config_hash=HISTORIES_HASH,
+    log:
+        f"{settle_dir(CAVE_LOGS_ROOT, SETTLE_HASH)}/histories_{HISTORIES_HASH}.log",
+    benchmark:
+        f"{CAVE_ROOT}/benchmarks/histories_{HISTORIES_HASH}.tsv"
+    threads: 1
+    conda:
+        "../envs/cavefrag.yaml"
+    script:
+        "../scripts/cave_histories.py"
+
+
 if DEM_CAVE:
-
-    rule cave_settle:
-        output:
-            restart=f"{SETTLE_DIR}/settled.restart",
-            summary=f"{SETTLE_DIR}/settle.json",
-        params:
-            settle=CAVE_SETTLE,
-            config_hash=SETTLE_HASH,
-        log:
-            f"{CAVE_LOGS}/settle.log",
-        benchmark:
-            f"results/cave/benchmarks/settle_{SETTLE_HASH}.tsv"
-        priority: CAVE_DEM_PRIORITY
-        threads: LIGGGHTS_RANKS["cave"]
-        resources:
-            **mpi_resources("cave"),
-        conda:
-            "../envs/cavefrag.yaml"
-        script:
-            "../scripts/cave_settle.py"
-
-    rule cave_draw:
-        input:
-            restart=f"{SETTLE_DIR}/settled.restart",
-            settle=f"{SETTLE_DIR}/settle.json",
-        output:
-            summary=f"{DRAW_DIR}/draw.json",
-            frames=temp(directory(f"{DRAW_DIR}/frames")),  # deleted once the histories exist
-            drawn=directory(f"{DRAW_DIR}/drawn"),
-        params:
-            settle=CAVE_SETTLE,
-            draw=CAVE_DRAW,
-            config_hash=DRAW_HASH,
-        log:
-            f"{CAVE_LOGS}/draw_{DRAW_HASH}.log",
-        benchmark:
-            f"results/cave/benchmarks/draw_{DRAW_HASH}.tsv"
-        priority: CAVE_DEM_PRIORITY
-        threads: LIGGGHTS_RANKS["cave"]
-        resources:
-            **mpi_resources("cave"),
-        conda:
-            "../envs/cavefrag.yaml"
-        script:
-            "../scripts/cave_draw.py"
-
-    rule cave_histories:
-        input:
-            draw=f"{DRAW_DIR}/draw.json",
-            frames=f"{DRAW_DIR}/frames",
-            drawn=f"{DRAW_DIR}/drawn",
-        output:
-            histories=f"{HISTORIES_DIR}/histories.h5",
-            draw_log=f"{HISTORIES_DIR}/draw_log.csv",
-            summary=f"{HISTORIES_DIR}/histories.json",
-        params:
-            settle=CAVE_SETTLE,
-            draw=CAVE_DRAW,
-            zones=CAVE_ZONES,
-            config_hash=HISTORIES_HASH,
-        log:
-            f"{CAVE_LOGS}/histories_{HISTORIES_HASH}.log",
-        benchmark:
-            f"results/cave/benchmarks/histories_{HISTORIES_HASH}.tsv"
-        threads: 1
-        conda:
-            "../envs/cavefrag.yaml"
-        script:
-            "../scripts/cave_histories.py"
 
     rule cave_imz:
         output:
@@ -81,9 +89,9 @@ if DEM_CAVE:
             isolated=ISOLATED,
             config_hash=IMZ_HASH,
         log:
-            f"logs/cave/imz_{IMZ_HASH}/imz.log",
+            f"{CAVE_LOGS_ROOT}/imz_{IMZ_HASH}/imz.log",
         benchmark:
-            f"results/cave/benchmarks/imz_{IMZ_HASH}.tsv"
+            f"{CAVE_ROOT}/benchmarks/imz_{IMZ_HASH}.tsv"
         priority: CAVE_DEM_PRIORITY
         threads: LIGGGHTS_RANKS["cave"]
         resources:
@@ -238,7 +246,7 @@ else:
             **hybrid_outputs(),
             energies=f"{RESULTS}/cave_energies.json",
         params:
-            **HYBRID_PARAMS,
+            **NOMINAL_PARAMS,
             windows=WINDOWS,
         log:
             f"{LOGS}/cave_nominal.log",
