@@ -45,12 +45,18 @@ def without(section, *keys):
 # ==== The hash-keyed DEM runs (one rule per stage: shear_cell.smk, cave.smk; the studies reuse them) ====
 # Each run's params are exactly what it reads: this mine's runs, and every setting of the
 # speed-against-accuracy study looked up by the hash in its path (the paths: workflow/rules/paths.smk).
-SHEAR_DEM = dem_params(config)  # exactly what the DEM rules read; their results are keyed by its hash
+SHEAR_DEM = dem_params(
+    config
+)  # exactly what the DEM rules read; their results are keyed by its hash
 SHEAR_HASH = config_hash(SHEAR_DEM)
 # The cave sector DEM: settle, draw and histories keyed by hashes of exactly what each reads.
 CAVE_KEYS = CaveDemKeys.from_config(config)
 CAVE_SETTLE = CAVE_KEYS.settle  # exactly what the settle reads
-SETTLE_HASH, DRAW_HASH, HISTORIES_HASH = CAVE_KEYS.settle_hash, CAVE_KEYS.draw_hash, CAVE_KEYS.histories_hash
+SETTLE_HASH, DRAW_HASH, HISTORIES_HASH = (
+    CAVE_KEYS.settle_hash,
+    CAVE_KEYS.draw_hash,
+    CAVE_KEYS.histories_hash,
+)
 # The isolated-draw calibration of the same elements and contacts (IMZ width, cavefrag.cave.isolated_draw).
 ISOLATED = isolated_draw_params(config)
 IMZ_HASH = config_hash({"values": ISOLATED, "deck": deck_fingerprint()})
@@ -59,7 +65,9 @@ IMZ_HASH = config_hash({"values": ISOLATED, "deck": deck_fingerprint()})
 # (cavefrag.studies.settings) and the hashes that key its DEM runs.
 SA = config["speed_accuracy"]
 SA_SHEAR = study_settings(config, "shear_cell")
-SA_SHEAR_DEM = {config_hash(dem_params(s.config)): dem_params(s.config) for s in SA_SHEAR}
+SA_SHEAR_DEM = {
+    config_hash(dem_params(s.config)): dem_params(s.config) for s in SA_SHEAR
+}
 SA_SHEAR_HASHES = [config_hash(dem_params(s.config)) for s in SA_SHEAR]
 SA_SIGMA = f"{round(SA['shear_cell']['sigma_n_pa']):d}"
 SA_CAVE = study_settings(config, "cave")
@@ -68,25 +76,37 @@ SA_CAVE_KEYS = [CaveDemKeys.from_config(s.config) for s in SA_CAVE]
 SA_CAVE_PARAMS = {  # hash -> what that rule reads
     **{k.settle_hash: {"settle": k.settle} for k in SA_CAVE_KEYS},
     **{k.draw_hash: {"settle": k.settle, "draw": k.draw} for k in SA_CAVE_KEYS},
-    **{k.histories_hash: {"settle": k.settle, "draw": k.draw, "zones": k.zones} for k in SA_CAVE_KEYS},
+    **{
+        k.histories_hash: {"settle": k.settle, "draw": k.draw, "zones": k.zones}
+        for k in SA_CAVE_KEYS
+    },
 }
 
 
 def sa_shear_memory_mb(wildcards):
     """Memory of a study shear run: the streaming reader's peak (cavefrag.shear_cell.runs.expected_read_memory_mb)."""
-    return round(500 + expected_read_memory_mb(ShearCellSetup.from_config(SA_SHEAR_DEM[wildcards.shear_hash])))
+    return round(
+        500
+        + expected_read_memory_mb(
+            ShearCellSetup.from_config(SA_SHEAR_DEM[wildcards.shear_hash])
+        )
+    )
 
 
 # ==== What the hybrid stages, the uncertainty study and the back-analysis read ======================
 # each rule only the keys it reads (cavefrag.hybrid.rule_params, cavefrag.studies.rule_params)
 HYBRID_PARAMS = hybrid_params(config, dem=True)  # from the DEM element histories
-NOMINAL_PARAMS = hybrid_params(config, dem=False)  # along the nominal path (cave.loading: nominal)
+NOMINAL_PARAMS = hybrid_params(
+    config, dem=False
+)  # along the nominal path (cave.loading: nominal)
 XI_FROM_SHEAR_CELL = config["cave"]["shear_efficiency_xi"] == "from_shear_cell"
 UNCERTAINTY = config["uncertainty"]
 MODEL_PARAMS = model_params(config)
 BACKANALYSIS_PARAMS = backanalysis_params(config)
 UNCERTAIN = bool(active_inputs(config))
-XI_DISTRIBUTION = active_inputs(config).get("cave.shear_efficiency_xi", {}).get("distribution")
+XI_DISTRIBUTION = (
+    active_inputs(config).get("cave.shear_efficiency_xi", {}).get("distribution")
+)
 
 
 # ==== MPI launch of the LIGGGHTS rules (issue 8 item 4) ===========================================

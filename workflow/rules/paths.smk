@@ -5,9 +5,13 @@
 
 RESULTS = f"results/{MINE}"  # a mine's outputs; the name comes from its own config file
 LOGS = f"logs/{MINE}"
-SHEAR_RESULTS = f"{RESULTS}/shear_cell"  # this mine's studies; the DEM runs are shared by hash
+SHEAR_RESULTS = (
+    f"{RESULTS}/shear_cell"  # this mine's studies; the DEM runs are shared by hash
+)
 UNCERTAINTY_DIR = f"{RESULTS}/uncertainty"
-SA_RESULTS = f"{RESULTS}/speed_accuracy"  # this mine's speed-against-accuracy tables and charts
+SA_RESULTS = (
+    f"{RESULTS}/speed_accuracy"  # this mine's speed-against-accuracy tables and charts
+)
 
 # ---- The hash-keyed DEM runs: one pattern per stage under a root (the workflow's or the study's) ----
 SHEAR_ROOT = "results/shear_cell"
@@ -33,7 +37,12 @@ def draw_dir(root, settle_hash="{settle_hash}", draw_hash="{draw_hash}"):
     return f"{settle_dir(root, settle_hash)}/draw_{draw_hash}"
 
 
-def histories_dir(root, settle_hash="{settle_hash}", draw_hash="{draw_hash}", histories_hash="{histories_hash}"):
+def histories_dir(
+    root,
+    settle_hash="{settle_hash}",
+    draw_hash="{draw_hash}",
+    histories_hash="{histories_hash}",
+):
     return f"{draw_dir(root, settle_hash, draw_hash)}/histories_{histories_hash}"
 
 
@@ -46,7 +55,11 @@ IMZ_DIR = f"{CAVE_ROOT}/imz_{IMZ_HASH}"
 
 def psd_csv(stage, window=None):
     """A stage's PSD CSV: primary has none; every later stage has one per reporting window."""
-    return f"{RESULTS}/psd/{stage}.csv" if window is None else f"{RESULTS}/psd/{stage}_{window}.csv"
+    return (
+        f"{RESULTS}/psd/{stage}.csv"
+        if window is None
+        else f"{RESULTS}/psd/{stage}_{window}.csv"
+    )
 
 
 def measured_files():
@@ -59,7 +72,11 @@ def measured_files():
 def all_outputs():
     return [
         psd_csv(PRIMARY_STAGE),
-        *[psd_csv(stage, w) for stage in [*CAVE_STAGES, *CIRCUIT_STAGES, SAG_FEED_STAGE] for w in WINDOWS],
+        *[
+            psd_csv(stage, w)
+            for stage in [*CAVE_STAGES, *CIRCUIT_STAGES, SAG_FEED_STAGE]
+            for w in WINDOWS
+        ],
         f"{RESULTS}/charts/cave_to_mill.png",
         f"{RESULTS}/charts/drawpoint_vs_time.png",
         f"{RESULTS}/summary.json",
@@ -115,7 +132,10 @@ def uncertainty_inputs(wildcards):
     """The DEM element histories (never re-run for a sample) and the ξ sources the config names."""
     inputs = {}
     if DEM_CAVE:
-        inputs |= {"histories": f"{HISTORIES_DIR}/histories.h5", "draw_log": f"{HISTORIES_DIR}/draw_log.csv"}
+        inputs |= {
+            "histories": f"{HISTORIES_DIR}/histories.h5",
+            "draw_log": f"{HISTORIES_DIR}/draw_log.csv",
+        }
     if XI_FROM_SHEAR_CELL or XI_DISTRIBUTION == "from_shear_cell":
         inputs["xi_b"] = f"{SHEAR_RESULTS}/xi_b.json"
     if XI_DISTRIBUTION == "from_backanalysis":
@@ -143,9 +163,14 @@ def sa_shear_file(shear_hash, name):
 def sa_cave_inputs(name):
     """One file per cave setting: a benchmark of its settle or draw, or ``name`` in its histories folder."""
     if name == "settle_benchmark.tsv":
-        return [f"{settle_dir(SA_CAVE_ROOT, k.settle_hash)}/{name}" for k in SA_CAVE_KEYS]
+        return [
+            f"{settle_dir(SA_CAVE_ROOT, k.settle_hash)}/{name}" for k in SA_CAVE_KEYS
+        ]
     if name == "draw_benchmark.tsv":
-        return [f"{draw_dir(SA_CAVE_ROOT, k.settle_hash, k.draw_hash)}/{name}" for k in SA_CAVE_KEYS]
+        return [
+            f"{draw_dir(SA_CAVE_ROOT, k.settle_hash, k.draw_hash)}/{name}"
+            for k in SA_CAVE_KEYS
+        ]
     return [
         f"{histories_dir(SA_CAVE_ROOT, k.settle_hash, k.draw_hash, k.histories_hash)}/{name}"
         for k in SA_CAVE_KEYS

@@ -14,17 +14,17 @@ rule shear_compact:
     output:
         restart=f"{shear_dir(SHEAR_ROOT, SHEAR_HASH)}/compacted.restart",
         summary=f"{shear_dir(SHEAR_ROOT, SHEAR_HASH)}/compact.json",
-    params:
-        dem=SHEAR_DEM,
     log:
         f"{SHEAR_LOGS_ROOT}/dem_{SHEAR_HASH}/compact_{{sigma}}Pa.log",
     benchmark:
         f"{SHEAR_ROOT}/benchmarks/compact_{SHEAR_HASH}_{{sigma}}Pa.tsv"
+    conda:
+        "../envs/cavefrag.yaml"
     threads: LIGGGHTS_RANKS["shear_cell"]
     resources:
         **mpi_resources("shear_cell"),
-    conda:
-        "../envs/cavefrag.yaml"
+    params:
+        dem=SHEAR_DEM,
     script:
         "../scripts/shear_compact.py"
 
@@ -36,43 +36,46 @@ rule shear_run:
     output:
         history=f"{shear_dir(SHEAR_ROOT, SHEAR_HASH)}/history.h5",
         summary=f"{shear_dir(SHEAR_ROOT, SHEAR_HASH)}/shear.json",
-    params:
-        dem=SHEAR_DEM,
-        config_hash=SHEAR_HASH,
     log:
         f"{SHEAR_LOGS_ROOT}/dem_{SHEAR_HASH}/shear_{{sigma}}Pa.log",
     benchmark:
         f"{SHEAR_ROOT}/benchmarks/shear_{SHEAR_HASH}_{{sigma}}Pa.tsv"
+    conda:
+        "../envs/cavefrag.yaml"
     threads: LIGGGHTS_RANKS["shear_cell"]
     resources:
         **mpi_resources("shear_cell"),
-    conda:
-        "../envs/cavefrag.yaml"
+    params:
+        dem=SHEAR_DEM,
+        config_hash=SHEAR_HASH,
     script:
         "../scripts/shear_run.py"
 
 
 rule attrition_fits:
     input:
-        histories=[f"{shear_dir(SHEAR_ROOT, SHEAR_HASH, sigma)}/history.h5" for sigma in SHEAR_SIGMAS],
+        histories=[
+            f"{shear_dir(SHEAR_ROOT, SHEAR_HASH, sigma)}/history.h5"
+            for sigma in SHEAR_SIGMAS
+        ],
         lab=LAB_CSV,
     output:
         fits=f"{SHEAR_RESULTS}/attrition_fits.csv",
         curves=f"{SHEAR_RESULTS}/attrition_curves.csv",
         xi_b=f"{SHEAR_RESULTS}/xi_b.json",
+    log:
+        f"{LOGS}/shear_cell/attrition_fits.log",
+    benchmark:
+        f"{SHEAR_RESULTS}/benchmarks/attrition_fits.tsv"
+    conda:
+        "../envs/cavefrag.yaml"
+    threads: 1
     params:
         studies=SHEAR_STUDIES,
         normalisation=config["attrition"]["normalisation"],
         lab_material=config["attrition"]["lab_material"],
         ore=config["ore"],
         config_hash=SHEAR_HASH,
-    log:
-        f"{LOGS}/shear_cell/attrition_fits.log",
-    benchmark:
-        f"{SHEAR_RESULTS}/benchmarks/attrition_fits.tsv"
-    threads: 1
-    conda:
-        "../envs/cavefrag.yaml"
     script:
         "../scripts/attrition_fits.py"
 
@@ -98,8 +101,8 @@ rule shear_charts:
         f"{LOGS}/shear_cell/shear_charts.log",
     benchmark:
         f"{SHEAR_RESULTS}/benchmarks/shear_charts.tsv"
-    threads: 1
     conda:
         "../envs/cavefrag.yaml"
+    threads: 1
     script:
         "../scripts/shear_charts.py"

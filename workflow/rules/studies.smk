@@ -11,12 +11,12 @@ use rule shear_compact as study_shear_compact with:
     output:
         restart=f"{shear_dir(SA_SHEAR_ROOT)}/compacted.restart",
         summary=f"{shear_dir(SA_SHEAR_ROOT)}/compact.json",
-    params:
-        dem=lambda wc: SA_SHEAR_DEM[wc.shear_hash],
     log:
         f"{SA_LOGS}/shear_cell/dem_{{shear_hash}}/compact_{{sigma}}Pa.log",
     benchmark:
         f"{shear_dir(SA_SHEAR_ROOT)}/compact_benchmark.tsv"
+    params:
+        dem=lambda wc: SA_SHEAR_DEM[wc.shear_hash],
 
 
 use rule shear_run as study_shear_run with:
@@ -26,23 +26,27 @@ use rule shear_run as study_shear_run with:
     output:
         history=f"{shear_dir(SA_SHEAR_ROOT)}/history.h5",
         summary=f"{shear_dir(SA_SHEAR_ROOT)}/shear.json",
-    params:
-        dem=lambda wc: SA_SHEAR_DEM[wc.shear_hash],
-        config_hash=lambda wc: wc.shear_hash,
     log:
         f"{SA_LOGS}/shear_cell/dem_{{shear_hash}}/shear_{{sigma}}Pa.log",
     benchmark:
         f"{shear_dir(SA_SHEAR_ROOT)}/shear_benchmark.tsv"
     resources:
-        mem_mb=sa_shear_memory_mb,
         **mpi_resources("shear_cell"),
+        mem_mb=sa_shear_memory_mb,
+    params:
+        dem=lambda wc: SA_SHEAR_DEM[wc.shear_hash],
+        config_hash=lambda wc: wc.shear_hash,
 
 
 rule speed_accuracy_shear:
     input:
         histories=[sa_shear_file(h, "history.h5") for h in SA_SHEAR_HASHES],
-        compact_benchmarks=[sa_shear_file(h, "compact_benchmark.tsv") for h in SA_SHEAR_HASHES],
-        shear_benchmarks=[sa_shear_file(h, "shear_benchmark.tsv") for h in SA_SHEAR_HASHES],
+        compact_benchmarks=[
+            sa_shear_file(h, "compact_benchmark.tsv") for h in SA_SHEAR_HASHES
+        ],
+        shear_benchmarks=[
+            sa_shear_file(h, "shear_benchmark.tsv") for h in SA_SHEAR_HASHES
+        ],
     output:
         table=f"{SA_RESULTS}/shear_cell.csv",
         chart=report(
@@ -50,6 +54,13 @@ rule speed_accuracy_shear:
             caption="../report/speed_accuracy.rst",
             category="Speed and accuracy",
         ),
+    log:
+        f"{LOGS}/speed_accuracy/shear_cell.log",
+    benchmark:
+        f"{SA_RESULTS}/benchmarks/shear_cell.tsv"
+    conda:
+        "../envs/cavefrag.yaml"
+    threads: 1
     params:
         settings=SA_SHEAR,
         hashes=SA_SHEAR_HASHES,
@@ -57,13 +68,6 @@ rule speed_accuracy_shear:
         kn_scale_n_per_m=config["shear_cell"]["kn_n_per_m"],
         normalisation=config["attrition"]["normalisation"],
         budget=SA["budget"],
-    log:
-        f"{LOGS}/speed_accuracy/shear_cell.log",
-    benchmark:
-        f"{SA_RESULTS}/benchmarks/shear_cell.tsv"
-    threads: 1
-    conda:
-        "../envs/cavefrag.yaml"
     script:
         "../scripts/speed_accuracy_shear.py"
 
@@ -72,14 +76,14 @@ use rule cave_settle as study_cave_settle with:
     output:
         restart=f"{settle_dir(SA_CAVE_ROOT)}/settled.restart",
         summary=f"{settle_dir(SA_CAVE_ROOT)}/settle.json",
-    params:
-        settle=lambda wc: SA_CAVE_PARAMS[wc.settle_hash]["settle"],
-        config_hash=lambda wc: wc.settle_hash,
     log:
         f"{settle_dir(SA_LOGS + '/cave')}/settle.log",
     benchmark:
         f"{settle_dir(SA_CAVE_ROOT)}/settle_benchmark.tsv"
     priority: 0
+    params:
+        settle=lambda wc: SA_CAVE_PARAMS[wc.settle_hash]["settle"],
+        config_hash=lambda wc: wc.settle_hash,
 
 
 use rule cave_draw as study_cave_draw with:
@@ -90,15 +94,15 @@ use rule cave_draw as study_cave_draw with:
         summary=f"{draw_dir(SA_CAVE_ROOT)}/draw.json",
         frames=temp(directory(f"{draw_dir(SA_CAVE_ROOT)}/frames")),
         drawn=directory(f"{draw_dir(SA_CAVE_ROOT)}/drawn"),
-    params:
-        settle=lambda wc: SA_CAVE_PARAMS[wc.draw_hash]["settle"],
-        draw=lambda wc: SA_CAVE_PARAMS[wc.draw_hash]["draw"],
-        config_hash=lambda wc: wc.draw_hash,
     log:
         f"{draw_dir(SA_LOGS + '/cave')}.log",
     benchmark:
         f"{draw_dir(SA_CAVE_ROOT)}/draw_benchmark.tsv"
     priority: 0
+    params:
+        settle=lambda wc: SA_CAVE_PARAMS[wc.draw_hash]["settle"],
+        draw=lambda wc: SA_CAVE_PARAMS[wc.draw_hash]["draw"],
+        config_hash=lambda wc: wc.draw_hash,
 
 
 use rule cave_histories as study_cave_histories with:
@@ -110,15 +114,15 @@ use rule cave_histories as study_cave_histories with:
         histories=f"{histories_dir(SA_CAVE_ROOT)}/histories.h5",
         draw_log=f"{histories_dir(SA_CAVE_ROOT)}/draw_log.csv",
         summary=f"{histories_dir(SA_CAVE_ROOT)}/histories.json",
+    log:
+        f"{histories_dir(SA_LOGS + '/cave')}.log",
+    benchmark:
+        f"{histories_dir(SA_CAVE_ROOT)}/histories_benchmark.tsv"
     params:
         settle=lambda wc: SA_CAVE_PARAMS[wc.histories_hash]["settle"],
         draw=lambda wc: SA_CAVE_PARAMS[wc.histories_hash]["draw"],
         zones=lambda wc: SA_CAVE_PARAMS[wc.histories_hash]["zones"],
         config_hash=lambda wc: wc.histories_hash,
-    log:
-        f"{histories_dir(SA_LOGS + '/cave')}.log",
-    benchmark:
-        f"{histories_dir(SA_CAVE_ROOT)}/histories_benchmark.tsv"
 
 
 rule speed_accuracy_cave:
@@ -136,18 +140,18 @@ rule speed_accuracy_cave:
             caption="../report/speed_accuracy.rst",
             category="Speed and accuracy",
         ),
-    params:
-        settings=SA_CAVE,
-        **HYBRID_PARAMS,
-        report_months=SA["cave"]["report_months"],
-        budget=SA["budget"],
     log:
         f"{LOGS}/speed_accuracy/cave.log",
     benchmark:
         f"{SA_RESULTS}/benchmarks/cave.tsv"
-    threads: 1
     conda:
         "../envs/cavefrag.yaml"
+    threads: 1
+    params:
+        **HYBRID_PARAMS,
+        settings=SA_CAVE,
+        report_months=SA["cave"]["report_months"],
+        budget=SA["budget"],
     script:
         "../scripts/speed_accuracy_cave.py"
 
@@ -165,19 +169,19 @@ rule speed_accuracy_comminution:
             caption="../report/speed_accuracy.rst",
             category="Speed and accuracy",
         ),
+    log:
+        f"{LOGS}/speed_accuracy/comminution.log",
+    benchmark:
+        f"{SA_RESULTS}/benchmarks/comminution.tsv"
+    conda:
+        "../envs/cavefrag.yaml"
+    threads: 1
     params:
         **HYBRID_PARAMS,
         size_classes=config["size_classes"],
         primary_psd=config["primary_psd"],
         knob_values=SA["comminution"],
         budget=SA["budget"],
-    log:
-        f"{LOGS}/speed_accuracy/comminution.log",
-    benchmark:
-        f"{SA_RESULTS}/benchmarks/comminution.tsv"
-    threads: 1
-    conda:
-        "../envs/cavefrag.yaml"
     script:
         "../scripts/speed_accuracy_comminution.py"
 
@@ -190,14 +194,17 @@ rule speed_accuracy:
         tables=[f"{SA_RESULTS}/{study}.csv" for study in SA_STUDIES],
     output:
         defaults=f"{SA_RESULTS}/defaults.csv",
-    params:
-        labels={study: {k: v.label for k, v in knobs.items()} for study, knobs in KNOBS.items()},
     log:
         f"{LOGS}/speed_accuracy/defaults.log",
     benchmark:
         f"{SA_RESULTS}/benchmarks/defaults.tsv"
-    threads: 1
     conda:
         "../envs/cavefrag.yaml"
+    threads: 1
+    params:
+        labels={
+            study: {k: v.label for k, v in knobs.items()}
+            for study, knobs in KNOBS.items()
+        },
     script:
         "../scripts/speed_accuracy_defaults.py"
