@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import ast
 import hashlib
+import io
+import tokenize
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -71,22 +73,49 @@ reads: their text is part of every cave DEM key, so a change of the deck re-runs
 
 
 def deck_fingerprint() -> str:
-    """SHA-256 of :data:`DECK_SOURCES` (in order), a Python module's import statements left out (where
-    a name is imported from moves with the package's layout, not with the deck)."""
+    """SHA-256 of :data:`DECK_SOURCES` (in order); a Python module counts by its code only
+    (:func:`code_tokens`), so moving an import or rewording a docstring does not re-run the DEM."""
     digest = hashlib.sha256()
     for path in DECK_SOURCES:
         text = repository_file(path).read_text()
-        digest.update((without_imports(text) if path.suffix == ".py" else text).encode())
+        digest.update((code_tokens(text) if path.suffix == ".py" else text).encode())
     return digest.hexdigest()
 
 
-def without_imports(source: str) -> str:
-    """Python ``source`` without its module-level ``import``/``from … import`` statements and blank lines."""
-    lines = source.splitlines(keepends=True)
-    for node in reversed(ast.parse(source).body):
-        if isinstance(node, ast.Import | ast.ImportFrom):
-            del lines[node.lineno - 1 : node.end_lineno]
-    return "".join(line for line in lines if line.strip())
+def code_tokens(source: str) -> str:
+    """Python ``source`` as its code tokens, one line per logical line: module-level imports,
+    docstrings, comments, blank lines and line continuation left out."""
+    tree = ast.parse(source)
+    skipped: set[int] = set()
+    for node in ast.walk(tree):
+        body = getattr(node, "body", None)
+        if isinstance(node, ast.Module):
+            skipped.update(_lines(n) for n in node.body if isinstance(n, ast.Import | ast.ImportFrom))
+        if isinstance(body, list) and body and _is_docstring(body[0]):
+            skipped.add(_lines(body[0]))
+    drop = {line for span in skipped for line in span}
+    kept, line_words = [], []
+    for token in tokenize.generate_tokens(io.StringIO(source).readline):
+        if token.type in (tokenize.INDENT, tokenize.DEDENT):  # structure, kept even on a docstring's line
+            line_words.append("<indent>" if token.type == tokenize.INDENT else "<dedent>")
+        elif token.start[0] in drop or token.type in (tokenize.COMMENT, tokenize.NL, tokenize.ENDMARKER):
+            continue
+        elif token.type == tokenize.NEWLINE:
+            kept.append(" ".join(line_words))
+            line_words = []
+        else:
+            line_words.append(token.string)
+    kept.append(" ".join(line_words))
+    return "\n".join(line for line in kept if line) + "\n"
+
+
+def _lines(node: ast.stmt) -> range:
+    return range(node.lineno, (node.end_lineno or node.lineno) + 1)
+
+
+def _is_docstring(node: ast.stmt) -> bool:
+    value = node.value if isinstance(node, ast.Expr) else None
+    return isinstance(value, ast.Constant) and isinstance(value.value, str)
 
 
 def draw_params(cfg: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
@@ -133,8 +162,8 @@ __all__ = [
     "HISTORY_FIELDS",
     "SETTLE_CONFIG_KEYS",
     "CaveDemKeys",
+    "code_tokens",
     "deck_fingerprint",
     "draw_params",
     "settle_params",
-    "without_imports",
 ]

@@ -31,9 +31,9 @@ def test_the_dem_keys_hold_the_rank_count_and_the_deck_text(tmp_path, monkeypatc
     assert cave_keys.CaveDemKeys.from_config(cfg).settle_hash != settle
 
 
-def test_deck_key_ignores_where_names_are_imported_from(tmp_path, monkeypatch):
-    """Moving an import (a layout change) keeps the DEM key; a change of the code that writes the deck
-    re-keys it."""
+def test_deck_key_ignores_imports_docstrings_and_comments(tmp_path, monkeypatch):
+    """Moving an import (a layout change), rewording a docstring or a comment keeps the DEM key; a change
+    of the code that writes the deck re-keys it."""
     deck_py = next(p for p in cave_keys.DECK_SOURCES if p.name == "deck.py")
     index = cave_keys.DECK_SOURCES.index(deck_py)
     before = cave_keys.deck_fingerprint()
@@ -56,4 +56,7 @@ def test_deck_key_ignores_where_names_are_imported_from(tmp_path, monkeypatch):
     assert moved != text and fingerprint_with(moved) == before
     multi_line = text.replace(first_import, first_import.replace(" import ", " import (\n    ") + ",\n)")
     assert fingerprint_with(multi_line) == before
+    assert fingerprint_with(text.replace('"""', '"""Reworded. ', 1)) == before  # the module docstring
+    assert fingerprint_with(text + "\n# a comment\n\n") == before
     assert fingerprint_with(text + "\nEXTRA_SLOT = 1\n") != before
+    assert fingerprint_with(text.replace("    return values\n", "    return dict(values)\n")) != before
