@@ -13,7 +13,6 @@ report: "workflow/report/workflow.rst"
 
 
 include: "workflow/rules/common.smk"
-include: "workflow/rules/paths.smk"
 include: "workflow/rules/comminution.smk"
 include: "workflow/rules/cave.smk"
 include: "workflow/rules/shear_cell.smk"
@@ -23,6 +22,6 @@ include: "workflow/rules/uncertainty.smk"
 
 
 rule all:
-    default_target: True
     input:
         all_outputs(),
+    default_target: True
