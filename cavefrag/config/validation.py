@@ -17,9 +17,9 @@ from typing import Any
 
 import jsonschema
 
-from cavefrag.config import structure
 from cavefrag.config.defaults import derive_void_ratio, fill_schema_defaults
 from cavefrag.config.semantics import check_semantics
+from cavefrag.config.structure import check_nesting, first_non_finite, non_finite_message
 from cavefrag.core.errors import ConfigError, key_value
 from cavefrag.core.schema import load_schema
 
@@ -36,7 +36,7 @@ def validate_config(config: Mapping[str, Any]) -> dict[str, Any]:
 def validate_in_place(cfg: dict[str, Any]) -> None:
     """Validate ``cfg`` and fill its defaults in place; :class:`ConfigError` on the first problem."""
     try:
-        structure.check_nesting(cfg)
+        check_nesting(cfg)
     except ValueError as exc:
         raise ConfigError(str(exc)) from exc
     schema = load_schema()
@@ -44,9 +44,9 @@ def validate_in_place(cfg: dict[str, Any]) -> None:
     error = jsonschema.exceptions.best_match(validator_cls(schema).iter_errors(cfg))
     if error is not None:
         raise ConfigError(_describe(error))
-    bad = structure.first_non_finite(cfg)
+    bad = first_non_finite(cfg)
     if bad is not None:
-        raise ConfigError(structure.non_finite_message(*bad))
+        raise ConfigError(non_finite_message(*bad))
     fill_schema_defaults(cfg, schema)
     derive_void_ratio(cfg)
     check_semantics(cfg)
@@ -56,7 +56,7 @@ def _describe(error: jsonschema.exceptions.ValidationError) -> str:
     key = _dotted(error.absolute_path) or "<top level>"
     value = error.instance
     if error.validator in _BOUNDS and isinstance(value, float) and not math.isfinite(value):
-        return structure.non_finite_message(key, value)  # not "inf is greater than the maximum of 100"
+        return non_finite_message(key, value)  # not "inf is greater than the maximum of 100"
     return f"{key_value(key, value)}: {error.message}"
 
 
