@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import math
 import numbers
+from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -36,14 +37,34 @@ def _fmt(bound: float) -> str:
     return f"{bound:g}"
 
 
-def _condition(low: float | None, high: float | None, low_open: bool, high_open: bool) -> str:
-    if low is not None and high is not None:
-        return f"in {'(' if low_open else '['}{_fmt(low)}, {_fmt(high)}{')' if high_open else ']'}"
-    if low is not None:
-        return f"finite and {'>' if low_open else '≥'} {_fmt(low)}"
-    if high is not None:
-        return f"finite and {'<' if high_open else '≤'} {_fmt(high)}"
-    return "a finite number"
+class _Bounds(NamedTuple):
+    """The optional bounds of a number (``*_open``: that bound excluded)."""
+
+    low: float | None = None
+    high: float | None = None
+    low_open: bool = False
+    high_open: bool = False
+
+    def hold(self, v: float | NDArray[np.float64]) -> bool | NDArray[np.bool_]:
+        """Whether ``v`` is finite and within the bounds (an array: elementwise)."""
+        ok = np.isfinite(v) if isinstance(v, np.ndarray) else math.isfinite(v)
+        if self.low is not None:
+            ok &= v > self.low if self.low_open else v >= self.low
+        if self.high is not None:
+            ok &= v < self.high if self.high_open else v <= self.high
+        return ok
+
+    def __str__(self) -> str:
+        """The condition as the messages write it (``in (0, 3]``, ``finite and > 0``, ...)."""
+        low, high = self.low, self.high
+        if low is not None and high is not None:
+            opening, closing = "(" if self.low_open else "[", ")" if self.high_open else "]"
+            return f"in {opening}{_fmt(low)}, {_fmt(high)}{closing}"
+        if low is not None:
+            return f"finite and {'>' if self.low_open else '≥'} {_fmt(low)}"
+        if high is not None:
+            return f"finite and {'<' if self.high_open else '≤'} {_fmt(high)}"
+        return "a finite number"
 
 
 def number(
@@ -56,43 +77,31 @@ def number(
     high_open: bool = False,
 ) -> float:
     """``value`` as a finite float within the optional bounds (``*_open``: bound excluded)."""
+    bounds = _Bounds(low, high, low_open, high_open)
     v = _real(name, value)
-    too_low = low is not None and not (v > low if low_open else v >= low)
-    too_high = high is not None and not (v < high if high_open else v <= high)
-    if math.isfinite(v) and not too_low and not too_high:
+    if bounds.hold(v):
         return v
-    raise ValueError(f"{name} must be {_condition(low, high, low_open, high_open)}, got {value!r}")
+    raise ValueError(f"{name} must be {bounds}, got {value!r}")
 
 
-def number_or_array(
-    name: str,
-    value: object,
-    *,
-    low: float | None = None,
-    high: float | None = None,
-    low_open: bool = False,
-    high_open: bool = False,
-) -> float | NDArray[np.float64]:
+def number_or_array(name: str, value: object, **bounds: Any) -> float | NDArray[np.float64]:
     """:func:`number` for a scalar; a NumPy array (ndim ≥ 1, real dtype) is checked elementwise.
 
-    An array comes back as a read-only float64 copy; the message names the first offending element
+    ``bounds``: the keywords of :func:`number` (``low``, ``high``, ``low_open``, ``high_open``). An
+    array comes back as a read-only float64 copy; the message names the first offending element
     (C order) and its index. Lists are refused like any other non-number (a config value is a scalar).
     """
+    limits = _Bounds(**bounds)  # an unknown keyword is a TypeError, for arrays as for scalars
     if not (isinstance(value, np.ndarray) and value.ndim >= 1):
-        return number(name, value, low=low, high=high, low_open=low_open, high_open=high_open)
+        return number(name, value, **bounds)
     if value.dtype.kind not in "fiu":
         raise ValueError(f"{name} must be a finite number or an array of them, got dtype {value.dtype}")
     v = np.array(value, dtype=float)
-    ok = np.isfinite(v)
-    if low is not None:
-        ok &= v > low if low_open else v >= low
-    if high is not None:
-        ok &= v < high if high_open else v <= high
+    ok = limits.hold(v)
     if not np.all(ok):
         index = tuple(int(i) for i in np.unravel_index(int(np.argmin(ok)), v.shape))
         where = index[0] if len(index) == 1 else index
-        cond = _condition(low, high, low_open, high_open)
-        raise ValueError(f"{name} must be {cond}, got {float(v[index])!r} at index {where}")
+        raise ValueError(f"{name} must be {limits}, got {float(v[index])!r} at index {where}")
     v.setflags(write=False)
     return v
 
