@@ -2,7 +2,8 @@
 cycle, and the library never imports Snakemake (docs/architecture.md).
 
 Every import counts, at module level and inside functions alike, read from the source with ``ast``
-(nothing is imported)."""
+(nothing is imported). ``from package import submodule`` is an import of the submodule and of the
+package, whose ``__init__`` it runs."""
 
 from __future__ import annotations
 
@@ -27,16 +28,21 @@ LAYERS: tuple[tuple[str, ...], ...] = (
 and any part of a lower layer; parts of one layer do not import each other."""
 
 
-def module_name(path: Path) -> str:
-    parts = path.relative_to(PACKAGE.parent).with_suffix("").parts
+def module_name(path: Path, package: Path = PACKAGE) -> str:
+    """The dotted name of the module at ``path`` in the package tree rooted at ``package``."""
+    parts = path.relative_to(package.parent).with_suffix("").parts
     return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
 
 
-def imported_names(path: Path, modules: frozenset[str] = frozenset()) -> Iterator[tuple[int, str]]:
-    """(line, dotted name) of every import in the file. ``from a.b import c`` gives a.b.c when that is
-    one of ``modules`` (a submodule: its package is loaded anyway), else a.b (a name defined there)."""
+def imported_names(
+    path: Path, modules: frozenset[str] = frozenset(), package_root: Path = PACKAGE
+) -> Iterator[tuple[int, str]]:
+    """(line, dotted name) of every import in the file. ``from a.b import c`` gives a.b.c and a.b
+    when a.b.c is one of ``modules`` (a submodule: importing it runs the package a.b, whose
+    ``__init__`` may import the importer back), else a.b (a name defined there)."""
     tree = ast.parse(path.read_text(), filename=str(path))
-    package = module_name(path) if path.name == "__init__.py" else module_name(path).rpartition(".")[0]
+    own = module_name(path, package_root)
+    package = own if path.name == "__init__.py" else own.rpartition(".")[0]
     for node in ast.walk(tree):
         if isinstance(node, ast.Import):
             for alias in node.names:
@@ -48,17 +54,20 @@ def imported_names(path: Path, modules: frozenset[str] = frozenset()) -> Iterato
                 base = ".".join([*anchor, base] if base else anchor)
             for alias in node.names:
                 name = f"{base}.{alias.name}"
-                yield node.lineno, name if name in modules else base
+                if name in modules:
+                    yield node.lineno, name
+                yield node.lineno, base
 
 
-def package_graph() -> tuple[dict[str, Path], dict[str, dict[str, int]]]:
-    """Modules of cavefrag (name → file) and their imports of each other (name → {imported: line})."""
-    modules = {module_name(p): p for p in sorted(PACKAGE.rglob("*.py"))}
+def package_graph(package: Path = PACKAGE) -> tuple[dict[str, Path], dict[str, dict[str, int]]]:
+    """Modules of ``package`` (name → file) and their imports of each other (name → {imported: line});
+    imports of the top package itself (empty ``__init__``) are left out."""
+    modules = {module_name(p, package): p for p in sorted(package.rglob("*.py"))}
     edges: dict[str, dict[str, int]] = {}
     for name, path in modules.items():
         found = edges.setdefault(name, {})
-        for line, target in imported_names(path, frozenset(modules)):
-            if target in modules and target not in (name, "cavefrag"):
+        for line, target in imported_names(path, frozenset(modules), package):
+            if target in modules and target not in (name, package.name):
                 found.setdefault(target, line)
     return modules, edges
 
@@ -146,6 +155,32 @@ def test_cycle_finder_finds_a_cycle() -> None:
     """The check can fail: a → b → c → a and a self-contained d."""
     edges = {"a": {"b": 1}, "b": {"c": 1}, "c": {"a": 1}, "d": {}}
     assert cycles(edges) == [["a", "b", "c"]]
+
+
+def plant_package(root: Path, validation_imports: str) -> Path:
+    """A package ``top`` whose subpackage ``config`` imports ``config.validation`` in its ``__init__``
+    (as cavefrag.config does), ``validation`` importing its structure checks by ``validation_imports``."""
+    config = root / "top" / "config"
+    config.mkdir(parents=True)
+    (root / "top" / "__init__.py").write_text("")
+    (config / "__init__.py").write_text("from top.config.validation import validate\n")
+    (config / "structure.py").write_text("def check(x):\n    return x\n")
+    (config / "validation.py").write_text(f"{validation_imports}\n\n\ndef validate(x):\n    return x\n")
+    return root / "top"
+
+
+def test_from_package_import_submodule_is_an_edge_to_the_package(tmp_path: Path) -> None:
+    """The check can fail: ``from top.config import structure`` in top.config.validation runs
+    top/config/__init__.py, which imports validation back (a package ↔ submodule cycle)."""
+    _, edges = package_graph(plant_package(tmp_path, "from top.config import structure"))
+    assert edges["top.config.validation"] == {"top.config.structure": 1, "top.config": 1}
+    assert cycles(edges) == [["top.config", "top.config.validation"]]
+
+
+def test_importing_from_the_defining_submodule_makes_no_cycle(tmp_path: Path) -> None:
+    _, edges = package_graph(plant_package(tmp_path, "from top.config.structure import check"))
+    assert edges["top.config.validation"] == {"top.config.structure": 1}
+    assert not cycles(edges)
 
 
 @pytest.mark.parametrize("path", sorted(PACKAGE.rglob("*.py")), ids=lambda p: str(p.relative_to(PACKAGE)))
