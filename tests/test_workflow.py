@@ -22,7 +22,7 @@ import pytest
 import yaml
 
 from cavefrag.cave import imz
-from cavefrag.cave.histories import read_element_table
+from cavefrag.cave.history_file import read_element_table
 from cavefrag.cave.resolution import stagnant_share
 from cavefrag.comminution import psd
 from cavefrag.comminution.psd_table import read_psd_csv

@@ -34,6 +34,8 @@ element missing from a sample (drawn) stops accumulating; last_month is the last
 The HDF5 file is written as samples arrive, on ``.{name}.tmp`` next to ``path``, renamed on ``close``. Any
 exception in ``add`` or ``close`` (a ValueError for bad input too) aborts the accumulator and removes the
 temp file, as does one in the body of ``with HistoryAccumulator(...)``. Only one sample is kept in memory.
+The file's fields, units and readers are in :mod:`cavefrag.cave.history_file`, the input frame
+(:class:`~cavefrag.cave.history_sample.Sample`) and its checks in :mod:`cavefrag.cave.history_sample`.
 """
 
 from __future__ import annotations
@@ -41,7 +43,6 @@ from __future__ import annotations
 import os
 from collections.abc import Iterator, Mapping, Sequence
 from contextlib import contextmanager
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -50,73 +51,18 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from cavefrag.cave import kinematics, stress
+from cavefrag.cave.history_file import (
+    ELEMENT_FIELDS,
+    SAMPLE_UNITS,
+    STRAIN_MEASURE,
+    STRESS_MEASURE,
+    WORK_FIELDS,
+    write_dataset,
+)
+from cavefrag.cave.history_sample import Sample, checked_sample
 from cavefrag.cave.zones import ZONES, ZoneThresholds, classify_zones
 from cavefrag.core import checks
 from cavefrag.liggghts.history import FORMAT_VERSION
-
-WORK_FIELDS = ("slip_work_j", "damping_work_j", "rolling_work_j")
-"""Frictional work per element measured in the DEM's contacts (J, :mod:`cavefrag.cave.energy`)."""
-
-STRAIN_MEASURE = kinematics.SHEAR_STRAIN_MEASURE
-STRESS_MEASURE = (
-    "stress_gamma_pa: sum over intervals of the mean stress tr(sigma)/3 (negative values, i.e. tension "
-    "from missing wall contacts or collisions, count as 0), averaged over the interval's two "
-    "samples, times the strain increment; sigma = -s phi / (4/3 pi R^3), compression positive, s stress/atom"
-)
-
-_F, _I, _NAN = np.float64, np.int64, np.nan
-#: name: (unit, dtype, trailing shape, initial value) of the per-element table.
-ELEMENT_FIELDS: dict[str, tuple[str, type, tuple[int, ...], float]] = {
-    "id": ("1", _I, (), 0), "entry_month": ("month", _F, (), _NAN), "last_month": ("month", _F, (), _NAN),
-    "n_samples": ("1", _I, (), 0), "n_intervals": ("1", _I, (), 0), "n_invalid_intervals": ("1", _I, (), 0),
-    "first_position_m": ("m", _F, (3,), _NAN), "last_position_m": ("m", _F, (3,), _NAN),
-    "displacement_m": ("m", _F, (3,), 0.0), "path_length_m": ("m", _F, (), 0.0),
-    "mass_kg": ("kg", _F, (), _NAN), "radius_m": ("m", _F, (), _NAN),
-    "gamma": ("1", _F, (), 0.0), "stress_gamma_pa": ("Pa", _F, (), 0.0),
-    "max_mean_stress_pa": ("Pa", _F, (), -np.inf), "max_octahedral_shear_stress_pa": ("Pa", _F, (), -np.inf),
-    "max_interval_mean_stress_pa": ("Pa", _F, (), _NAN),
-    **{name: ("J", _F, (), 0.0) for name in WORK_FIELDS},
-    **{f"months_{zone}": ("month", _F, (), 0.0) for zone in ZONES},
-}  # fmt: skip
-SAMPLE_UNITS = {"id": "1", "x_m": "m", "y_m": "m", "z_m": "m", "mean_stress_pa": "Pa",
-                "octahedral_shear_stress_pa": "Pa", "shear_strain_increment": "1",
-                "volumetric_strain_increment": "1", "valid": "1", "matched": "1", "zone": "1",
-                "interval_start": "1"}  # fmt: skip
-
-
-@dataclass(frozen=True)
-class Sample:
-    """One DEM frame, already read: draw month (mass drawn / draw rate), unique element IDs ``(n,)``,
-    positions ``(n, 3)`` (m), radii and masses ``(n,)`` and raw LIGGGHTS stress/atom ``(n, 6)`` (Pa·m³)."""
-
-    month: float
-    ids: NDArray[np.int64]
-    positions_m: NDArray[np.float64]
-    radius_m: NDArray[np.float64]
-    mass_kg: NDArray[np.float64]
-    stress_volume_pa_m3: NDArray[np.float64]
-
-
-def _checked(sample: Sample, label: str) -> dict[str, NDArray]:
-    ids = np.asarray(sample.ids)
-    if ids.ndim != 1 or ids.dtype.kind not in "iu":
-        raise ValueError(f"{label}: ids must be a 1-D integer array, got {ids.dtype} of shape {ids.shape}")
-    unique, counts = np.unique(ids, return_counts=True)
-    if np.any(counts > 1):
-        raise ValueError(f"{label}: duplicate ids {unique[counts > 1][:10].tolist()}")
-    n = ids.shape[0]
-    out: dict[str, NDArray] = {"ids": ids.astype(np.int64)}
-    shapes = {"positions_m": (n, 3), "radius_m": (n,), "mass_kg": (n,), "stress_volume_pa_m3": (n, 6)}
-    for name, shape in shapes.items():
-        values = np.asarray(getattr(sample, name), dtype=float)
-        if values.shape != shape:
-            raise ValueError(f"{label}: {name} must have shape {shape}, got {values.shape}")
-        if not np.all(np.isfinite(values)):
-            raise ValueError(f"{label}: {name} has non-finite values")
-        out[name] = values
-        if name in ("radius_m", "mass_kg") and np.any(values <= 0.0):
-            raise ValueError(f"{label}: {name} must be > 0, got min {float(values.min())!r}")
-    return out
 
 
 class HistoryAccumulator:
@@ -221,7 +167,7 @@ class HistoryAccumulator:
             raise ValueError(f"{label}: month must be finite, got {sample.month!r}")
         if self._prev is not None and month < self._prev["month"]:
             raise ValueError(f"{label}: month {month!r} is before the previous month {self._prev['month']!r}")
-        data = _checked(sample, f"{label} (month {month:g})")
+        data = checked_sample(sample, f"{label} (month {month:g})")
         ids, x = data["ids"], data["positions_m"]
         sigma = stress.element_stress_pa(data["stress_volume_pa_m3"], data["radius_m"], self._phi)
         p, tau = stress.mean_stress_pa(sigma), stress.octahedral_shear_stress_pa(sigma)
@@ -236,7 +182,7 @@ class HistoryAccumulator:
         group = h5.create_group(f"samples/{self._n_samples:06d}")
         group.attrs["month"] = month
         for name, values in columns.items():
-            _dataset(group, name, values, SAMPLE_UNITS[name])
+            write_dataset(group, name, values, SAMPLE_UNITS[name])
         self._prev = {"month": month, "ids": ids, "x": x, "p": p, "index": self._n_samples, "rows": rows}
         if self._anchor is None or columns["interval_start"][0] >= 0:
             self._anchor = self._prev
@@ -342,45 +288,9 @@ class HistoryAccumulator:
                 for name in WORK_FIELDS:
                     table[name][rows[found]] = np.asarray(work[name], dtype=float)[found]
             for key, values in table.items():
-                _dataset(h5, f"elements/{key}", values, ELEMENT_FIELDS[key][0])
+                write_dataset(h5, f"elements/{key}", values, ELEMENT_FIELDS[key][0])
             h5.attrs["n_samples"], h5.attrs["n_elements"] = self._n_samples, table["id"].size
             h5.close()
             os.replace(self.tmp_path, self.path)
             self._h5 = None
         return table
-
-
-def _dataset(group: h5py.Group, name: str, values: np.ndarray, unit: str) -> None:
-    big = values.size > 4096
-    dset = group.create_dataset(name, data=values, compression="gzip" if big else None, shuffle=big)
-    dset.attrs["units"] = unit
-
-
-def _check_hash(h5: h5py.File, path: str | Path, expected_hash: str | None) -> None:
-    found = h5.attrs.get("config_hash")
-    found = found.decode() if isinstance(found, bytes) else found
-    if expected_hash is not None and found != expected_hash:
-        raise ValueError(f"{path} was made with config hash {found!r}, expected {expected_hash!r}")
-
-
-def read_element_table(path: str | Path, expected_hash: str | None = None) -> dict[str, np.ndarray]:
-    """The per-element table ``elements/<name>`` of a history file (config hash checked if given)."""
-    with h5py.File(path, "r") as h5:
-        _check_hash(h5, path, expected_hash)
-        return {name: dset[()] for name, dset in h5["elements"].items()}
-
-
-def read_warm_up_months(path: str | Path) -> float:
-    """DEM months the draw ran before the mine's month 0 (``cave.draw.warm_up_columns``; 0 if none)."""
-    with h5py.File(path, "r") as h5:
-        return float(h5.attrs.get("warm_up_months", 0.0))
-
-
-def iter_samples(path: str | Path, expected_hash: str | None = None) -> Iterator[tuple[float, dict]]:
-    """Yield ``(month, {dataset: array})`` per sample group in order, reading one group at a time."""
-    with h5py.File(path, "r") as h5:
-        _check_hash(h5, path, expected_hash)
-        samples = h5["samples"]
-        for name in sorted(samples):
-            group = samples[name]
-            yield float(group.attrs["month"]), {key: dset[()] for key, dset in group.items()}

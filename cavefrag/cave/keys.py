@@ -24,7 +24,7 @@ HISTORY_FIELDS = (
     "max_octahedral_shear_stress_pa max_interval_mean_stress_pa slip_work_j damping_work_j rolling_work_j "
     "months_plug months_shearing months_stagnant"
 )
-"""The per-element fields of ``histories.h5`` (:data:`cavefrag.cave.histories.ELEMENT_FIELDS`, checked
+"""The per-element fields of ``histories.h5`` (:data:`cavefrag.cave.history_file.ELEMENT_FIELDS`, checked
 by a test): part of the histories key, so a file without a field the hybrid reads is never reused."""
 SETTLE_CONFIG_KEYS: dict[str, tuple[str, ...]] = {
     "mine": ("rock_density_kg_m3", "bulk_porosity"),

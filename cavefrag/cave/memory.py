@@ -20,7 +20,7 @@ import os
 from dataclasses import dataclass
 from pathlib import Path
 
-from cavefrag.cave.histories import ELEMENT_FIELDS
+from cavefrag.cave.history_file import ELEMENT_FIELDS
 from cavefrag.cave.setup import CaveSetup
 from cavefrag.core.constants import ELEMENT_CHUNK
 from cavefrag.core.errors import key_value

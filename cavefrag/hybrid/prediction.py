@@ -20,7 +20,7 @@ from numpy.typing import NDArray
 
 from cavefrag.cave.draw_log import DrawLog
 from cavefrag.cave.elements import drawn_loading
-from cavefrag.cave.histories import read_element_table, read_warm_up_months
+from cavefrag.cave.history_file import read_element_table, read_warm_up_months
 from cavefrag.comminution.compression import void_ratio_from_porosity
 from cavefrag.comminution.psd import SizeGrid
 from cavefrag.core.stages import CAVE_STAGES

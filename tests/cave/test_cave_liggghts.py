@@ -14,7 +14,7 @@ import pytest
 
 from cavefrag.cave.draw_log import DrawLog, read_draw_log, write_draw_log
 from cavefrag.cave.elements import build_histories, frame_sample, inertial_numbers, measured_solid_fraction
-from cavefrag.cave.histories import iter_samples
+from cavefrag.cave.history_file import iter_samples
 from cavefrag.cave.keys import draw_params, settle_params
 from cavefrag.cave.kinematics import deformation_gradients, shear_strain_increment
 from cavefrag.cave.runs import run_draw, run_settle

@@ -1,8 +1,7 @@
-"""Streaming element histories: closed-form sums on affine motions, draw/entry bookkeeping, the file."""
+"""Streaming element histories: closed-form sums on affine motions, draw/entry bookkeeping, aborts."""
 
 from __future__ import annotations
 
-import inspect
 import math
 
 import h5py
@@ -10,9 +9,10 @@ import numpy as np
 import pytest
 
 from cavefrag.cave import histories
-from cavefrag.cave.histories import HistoryAccumulator, Sample, iter_samples, read_element_table
+from cavefrag.cave.histories import HistoryAccumulator
+from cavefrag.cave.history_file import iter_samples, read_element_table
+from cavefrag.cave.history_sample import Sample
 from cavefrag.cave.zones import ZoneThresholds
-from cavefrag.liggghts.history import FORMAT_VERSION, read_history, units_of
 from tests.cave.test_kinematics import BOUNDED, CAVE, deform, packing, simple_shear
 
 PHI = 0.6
@@ -141,41 +141,6 @@ def test_drawn_and_entering_elements(tmp_path):
     np.testing.assert_allclose(table["gamma"][[row[i] for i in ids[others]]], 2 * D_GAMMA, rtol=1e-9)
 
 
-def test_file_units_attrs_and_lazy_samples(tmp_path):
-    path = tmp_path / "sub" / "h.h5"
-    samples = shuffled_samples()
-    table = accumulate(path, samples)
-    units = units_of(path)
-    assert all(units.values()), [k for k, v in units.items() if not v]
-    assert units["elements/gamma"] == "1" and units["elements/stress_gamma_pa"] == "Pa"
-    assert units["elements/entry_month"] == "month" and units["elements/mass_kg"] == "kg"
-    assert units["samples/000001/x_m"] == "m" and units["samples/000002/mean_stress_pa"] == "Pa"
-    _, attrs = read_history(path, expected_hash="abc")
-    assert attrs["format_version"] == FORMAT_VERSION and attrs["run"] == "test" and attrs["n_samples"] == 3
-    assert attrs["solid_fraction"] == PHI and attrs["n_neighbours"] == 12
-    assert attrs["zone_shear_rate_per_month"] == 0.01 and "mean stress" in attrs["stress_measure"]
-    assert "tr(J^(-2/3) F^T F) - 3" in attrs["strain_measure"]
-    assert not (tmp_path / "sub" / ".h.h5.tmp").exists()
-    read = read_element_table(path, expected_hash="abc")
-    assert read.keys() == table.keys()
-    for key in table:
-        np.testing.assert_array_equal(read[key], table[key])
-    with pytest.raises(ValueError, match="config hash"):
-        read_element_table(path, expected_hash="other")
-    gen = iter_samples(path)
-    assert inspect.isgenerator(gen)
-    month, first = next(gen)
-    assert month == 0.0
-    np.testing.assert_array_equal(first["id"], samples[0].ids)
-    np.testing.assert_array_equal(first["z_m"], samples[0].positions_m[:, 2])
-    assert np.all(first["shear_strain_increment"] == 0.0) and not first["matched"].any()
-    rest = list(gen)
-    assert [m for m, _ in rest] == [1.5, 3.0]
-    np.testing.assert_allclose(rest[0][1]["shear_strain_increment"], D_GAMMA, rtol=1e-9)
-    assert rest[0][1]["valid"].all() and rest[1][1]["matched"].all()
-    np.testing.assert_allclose(rest[1][1]["mean_stress_pa"], PRESSURES[2], rtol=1e-12)
-
-
 def bad(sample, **changes):
     fields = {k: getattr(sample, k) for k in Sample.__dataclass_fields__}
     return Sample(**{**fields, **changes})
@@ -227,7 +192,7 @@ def test_failure_while_writing_leaves_no_file(tmp_path, monkeypatch):
     path.write_bytes(b"previous run")
     samples = shuffled_samples()
     calls = {"n": 0}
-    real = histories._dataset
+    real = histories.write_dataset
 
     def flaky(group, name, values, unit):
         calls["n"] += 1
@@ -235,7 +200,7 @@ def test_failure_while_writing_leaves_no_file(tmp_path, monkeypatch):
             raise OSError("disk full")
         real(group, name, values, unit)
 
-    monkeypatch.setattr(histories, "_dataset", flaky)
+    monkeypatch.setattr(histories, "write_dataset", flaky)
     with pytest.raises(OSError, match="disk full"):
         accumulate(path, samples)
     assert path.read_bytes() == b"previous run"  # the old file is untouched
@@ -334,10 +299,3 @@ def test_tension_adds_no_shear_work(tmp_path):
     table = accumulate(tmp_path / "t.h5", samples)
     assert np.all(table["gamma"] > 0.0)
     np.testing.assert_array_equal(table["stress_gamma_pa"], 0.0)
-
-
-def test_the_histories_key_names_every_element_field():
-    """A new or renamed field must change the histories key (cached files lacking it are not reused)."""
-    from cavefrag.cave.keys import HISTORY_FIELDS
-
-    assert " ".join(histories.ELEMENT_FIELDS) == HISTORY_FIELDS

@@ -11,7 +11,7 @@ import pytest
 from cavefrag.cave.draw_log import DrawLog
 from cavefrag.cave.elements import drawn_loading
 from cavefrag.cave.geometry import drawbell_floor, gates, horizontal_projected_area_m2, normals
-from cavefrag.cave.histories import WORK_FIELDS
+from cavefrag.cave.history_file import WORK_FIELDS
 from cavefrag.cave.keys import draw_params, settle_params
 from cavefrag.cave.setup import DAYS_PER_MONTH, MIN_OPENING_DIAMETERS, CaveSetup, air_gap_at
 from cavefrag.config import load_config

@@ -6,7 +6,7 @@ import json
 import numpy as np
 import pandas as pd
 
-from cavefrag.cave.histories import read_element_table
+from cavefrag.cave.history_file import read_element_table
 from cavefrag.cave.resolution import compression_by_zone, resolution_block, stagnant_share
 from cavefrag.cave.setup import CaveSetup
 from cavefrag.cave.zones import ZONES

@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from cavefrag.cave.histories import iter_samples, read_element_table
+from cavefrag.cave.history_file import iter_samples, read_element_table
 from cavefrag.cave.sections import floor_section, section_rows
 from cavefrag.cave.vtu import write_elements_vtu
 from cavefrag.cave.zones import ZONES
