@@ -31,9 +31,9 @@ import numpy as np
 
 from cavefrag.cave.draw_log import write_draw_log
 from cavefrag.cave.elements import build_histories
-from cavefrag.cave.energy import WORK_TABLE
 from cavefrag.cave.keys import CaveDemKeys
 from cavefrag.cave.setup import CaveSetup
+from cavefrag.cave.work_table import WORK_TABLE
 from cavefrag.cave.zones import ZoneThresholds
 from cavefrag.comminution import psd
 from cavefrag.config import load_config

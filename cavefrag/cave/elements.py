@@ -21,11 +21,11 @@ import pandas as pd
 from numpy.typing import NDArray
 
 from cavefrag.cave.draw_log import DrawLog, read_draw_log
-from cavefrag.cave.energy import WORK_TABLE, read_work_table
 from cavefrag.cave.histories import HistoryAccumulator
 from cavefrag.cave.history_file import WORK_FIELDS, iter_samples
 from cavefrag.cave.history_sample import Sample
 from cavefrag.cave.setup import FRAME_COLUMNS, CaveSetup, air_gap_at
+from cavefrag.cave.work_table import WORK_TABLE, read_work_table
 from cavefrag.cave.zones import SHEARING, ZoneThresholds
 from cavefrag.core.progress import Progress
 from cavefrag.liggghts.dumps import DumpFrame, dump_files, read_dump_file

@@ -17,6 +17,9 @@ the drawn elements leave with their energy (and that of their contacts), and a t
 rock brings its potential energy (at rest, and the elastic energy of any overlap with the column).
 ``closure`` = measured (slip + damping + rolling) / budget dissipation; the CI sector closes within
 1 % (:mod:`cavefrag.liggghts.dissipation`).
+
+One frame's rates and energies, and a top-up layer's energy: :mod:`cavefrag.cave.energy_frame`; the
+per-element work table the draw writes: :mod:`cavefrag.cave.work_table`.
 """
 
 from __future__ import annotations
@@ -31,7 +34,6 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 from numpy.typing import NDArray
-from scipy.spatial import cKDTree
 
 from cavefrag.cave.energy_dumps import (
     ATOM_COLUMNS,
@@ -40,18 +42,15 @@ from cavefrag.cave.energy_dumps import (
     WALL_COLUMNS,
     energy_columns,
 )
-from cavefrag.cave.overlaps import OverlapMaximum, pair_overlap_ratio, wall_overlap_ratio
+from cavefrag.cave.energy_frame import CHANNELS, EnergyFrame, energy_frame, read_layers, top_up_energy
+from cavefrag.cave.overlaps import OverlapMaximum
 from cavefrag.cave.setup import CaveSetup
-from cavefrag.core.constants import STANDARD_GRAVITY_M_S2
 from cavefrag.core.progress import Progress
-from cavefrag.liggghts.dissipation import LinearContact, half_step_velocities, pair_rates, wall_rates
+from cavefrag.liggghts.dissipation import LinearContact
 from cavefrag.liggghts.dump_binary import read_binary_dump
 from cavefrag.liggghts.dump_frame import DumpFrame
 from cavefrag.liggghts.dump_text import read_text_dump
 
-WORK_TABLE = "energy/element_work.csv"
-WORK_COLUMNS = ("id", "slip_work_j", "damping_work_j", "rolling_work_j")
-CHANNELS = ("slip", "damping", "rolling")
 BUDGET_TERMS = (
     "gravity_work_j", "kinetic_energy_change_j", "elastic_energy_change_j", "dissipated_j",
     "drawn_out_kinetic_j", "drawn_out_elastic_j", "top_up_potential_j", "top_up_overlap_elastic_j",
@@ -59,34 +58,6 @@ BUDGET_TERMS = (
 )  # fmt: skip
 """The terms of the draw's energy budget (J), summed over its events (module docstring)."""
 _STEP = re.compile(r"_(\d+)\.(bin|txt)$")
-
-
-def read_layers(paths: Sequence[Path]) -> pd.DataFrame:
-    """id, mass_kg, radius_m, x_m, y_m, z_m of every element in the top-up data files (``read_data``
-    lines ``ID type diameter density x y z`` after ``Atoms``)."""
-    rows = []
-    for path in paths:
-        lines = Path(path).read_text().splitlines()
-        start = next(k for k, line in enumerate(lines) if line.strip().startswith("Atoms")) + 1
-        values = np.array([line.split() for line in lines[start:] if line.strip()], dtype=float)
-        if values.size:
-            rows.append(values)
-    data = np.concatenate(rows) if rows else np.zeros((0, 7))
-    radius = data[:, 2] / 2.0
-    mass = data[:, 3] * 4.0 / 3.0 * math.pi * radius**3
-    return pd.DataFrame({"id": data[:, 0].astype(np.int64), "mass_kg": mass, "radius_m": radius,
-                         "x_m": data[:, 4], "y_m": data[:, 5], "z_m": data[:, 6]})  # fmt: skip
-
-
-@dataclass
-class _Frame:
-    step: int
-    ids: NDArray[np.int64]
-    energy: dict[str, float]
-    power: dict[str, NDArray[np.float64]]  # per channel, per atom row
-    contact_power: dict[str, float]  # pair / wall totals
-    positions: NDArray[np.float64]
-    radius: NDArray[np.float64]
 
 
 @dataclass
@@ -102,9 +73,9 @@ class EnergyMeter:
     start_step: int | None = None
     frames: int = 0
     _work: dict[str, NDArray[np.float64]] = field(default_factory=dict)
-    _prev: _Frame | None = None
+    _prev: EnergyFrame | None = None
     _segment_start: dict[str, float] | None = None
-    _pending_insert: _Frame | None = None
+    _pending_insert: EnergyFrame | None = None
     _totals: dict[str, float] = field(default_factory=dict)
     _layers: pd.DataFrame | None = None
     overlaps: OverlapMaximum = field(default_factory=OverlapMaximum)
@@ -142,56 +113,13 @@ class EnergyMeter:
                 walls.columns_of(*energy_columns("wgl", WALL_COLUMNS)))  # fmt: skip
 
     def _frame(
-        self, step: int, atoms: DumpFrame, pairs: NDArray, walls: NDArray, drop: NDArray | None
-    ) -> _Frame:
-        ids = atoms.column("id").astype(np.int64)
-        radius, mass = atoms.column("radius"), atoms.column("mass")
-        x = atoms.columns_of("x", "y", "z")
-        v, w = atoms.columns_of("vx", "vy", "vz"), atoms.columns_of("omegax", "omegay", "omegaz")
-        f, t = atoms.columns_of("fx", "fy", "fz"), atoms.columns_of("tqx", "tqy", "tqz")
-        lookup = np.full(
-            int(max(ids.max(initial=0), pairs[:, :2].max(initial=0), walls[:, 8].max(initial=0))) + 1, -1
-        )
-        lookup[ids] = np.arange(ids.size)
-        i, j = lookup[pairs[:, 0].astype(np.int64)], lookup[pairs[:, 1].astype(np.int64)]
-        k = lookup[walls[:, 8].astype(np.int64)]
-        if np.any(i < 0) or np.any(j < 0) or np.any(k < 0):
-            raise ValueError(
-                f"energy frame at step {step}: a contact names an element missing from the atoms"
-            )
-        keep = np.ones(ids.size, dtype=bool) if drop is None else ~np.isin(ids, drop)
-        pair_keep, wall_keep = keep[i] & keep[j], keep[k]
-        i, j, pairs, k, walls = i[pair_keep], j[pair_keep], pairs[pair_keep], k[wall_keep], walls[wall_keep]
-        self.overlaps.add(step, pair_overlap_ratio(pairs[:, 6], radius[i], radius[j]),
-                          wall_overlap_ratio(walls[:, 12], radius[k]))  # fmt: skip
-        vh, wh = half_step_velocities(v, w, f, t, mass, radius, self.law.timestep_s)
-        pr = pair_rates(self.law, i, j, pairs[:, 3:6], pairs[:, 6], x, v, vh, w, wh, radius, mass,
-                        self.periodic_lengths_m)  # fmt: skip
-        wr = wall_rates(
-            self.law, k, walls[:, 0:3], walls[:, 9:12], walls[:, 12], x, v, vh, w, wh, radius, mass
-        )
-        power = {}
-        for channel in CHANNELS:
-            pair_w, wall_w = getattr(pr, f"{channel}_w"), getattr(wr, f"{channel}_w")
-            power[channel] = (
-                np.bincount(i, 0.5 * pair_w, ids.size)
-                + np.bincount(j, 0.5 * pair_w, ids.size)
-                + np.bincount(k, wall_w, ids.size)
-            )
-        inertia = 0.4 * mass * radius**2
-        energy = {
-            "kinetic": float(0.5 * np.sum(mass[keep] * np.sum(v[keep] ** 2, axis=1))
-                             + 0.5 * np.sum(inertia[keep] * np.sum(w[keep] ** 2, axis=1))),
-            "potential": float(np.sum(mass[keep] * STANDARD_GRAVITY_M_S2 * x[keep, 2])),
-            "elastic": float(pr.elastic_j.sum() + wr.elastic_j.sum()),
-        }  # fmt: skip
-        contact = {"pair": float(pr.total_w.sum()), "wall": float(wr.total_w.sum())}
-        return _Frame(
-            step, ids[keep], energy, {c: p[keep] for c, p in power.items()}, contact, x[keep], radius[keep]
-        )
+        self, step: int, dumped: tuple[DumpFrame, NDArray, NDArray], drop: NDArray | None
+    ) -> EnergyFrame:
+        """The frame of ``step`` from its dumped arrays, without the elements in ``drop``."""
+        return energy_frame(step, *dumped, drop, self.law, self.periodic_lengths_m, self.overlaps)
 
     # -- accumulation ----------------------------------------------------------------------------
-    def _add_work(self, frame: _Frame, weight_s: float) -> None:
+    def _add_work(self, frame: EnergyFrame, weight_s: float) -> None:
         top = int(frame.ids.max(initial=0)) + 1
         for channel in CHANNELS:
             work = self._work[channel]
@@ -201,37 +129,6 @@ class EnergyMeter:
             self._totals[f"{channel}_j"] += weight_s * float(frame.power[channel].sum())
         self._totals["pair_j"] += weight_s * frame.contact_power["pair"]
         self._totals["wall_j"] += weight_s * frame.contact_power["wall"]
-
-    def _inserted(self, before: _Frame, now_ids: NDArray[np.int64]) -> tuple[float, float]:
-        """Potential energy of the top-up elements new in ``now_ids`` (at their data-file positions) and
-        the elastic energy of their overlaps with the column of ``before``."""
-        layers = self._layers
-        assert layers is not None
-        new = layers[layers["id"].isin(np.setdiff1d(now_ids, before.ids))]
-        if new.empty:
-            return 0.0, 0.0
-        potential = float(np.sum(new["mass_kg"] * STANDARD_GRAVITY_M_S2 * new["z_m"]))
-        lengths = [length if length else 0.0 for length in self.periodic_lengths_m]
-        pos = np.vstack([before.positions, new[["x_m", "y_m", "z_m"]].to_numpy()])
-        rad = np.concatenate([before.radius, new["radius_m"].to_numpy()])
-        shift = pos.min(axis=0)
-        box = [lengths[a] if lengths[a] else 1e12 for a in range(3)]
-        wrapped = pos - shift
-        for axis in range(3):
-            if lengths[axis]:
-                wrapped[:, axis] = np.mod(wrapped[:, axis], lengths[axis])
-        tree = cKDTree(wrapped, boxsize=box)
-        pairs = tree.query_pairs(2.0 * float(rad.max()), output_type="ndarray")
-        n_old = before.ids.size
-        pairs = pairs[(pairs[:, 0] >= n_old) | (pairs[:, 1] >= n_old)]
-        if pairs.size == 0:
-            return potential, 0.0
-        d = wrapped[pairs[:, 0]] - wrapped[pairs[:, 1]]
-        for axis in range(3):
-            if lengths[axis]:
-                d[:, axis] -= lengths[axis] * np.round(d[:, axis] / lengths[axis])
-        overlap = np.maximum(rad[pairs[:, 0]] + rad[pairs[:, 1]] - np.linalg.norm(d, axis=1), 0.0)
-        return potential, float(0.5 * self.law.kn_n_per_m * np.sum(overlap**2))
 
     def _drawn_at(self, step: int) -> NDArray[np.int64]:
         files = list((self.workdir / "drawn").glob(f"dp*_{step}.txt"))
@@ -245,9 +142,12 @@ class EnergyMeter:
         if self.start_step is None:
             self.start_step = step
         dumped = self._load(step)
-        frame = self._frame(step, *dumped, None)
+        frame = self._frame(step, dumped, None)
         if self._pending_insert is not None:  # the previous frame ended an event: what came in since
-            potential, overlap = self._inserted(self._pending_insert, frame.ids)
+            assert self._layers is not None
+            potential, overlap = top_up_energy(
+                self._layers, self._pending_insert, frame.ids, self.periodic_lengths_m, self.law.kn_n_per_m
+            )
             assert self._segment_start is not None
             self._segment_start["potential"] += potential
             self._segment_start["elastic"] += overlap
@@ -267,7 +167,7 @@ class EnergyMeter:
         for kind in ("atoms", "pairs", "walls"):
             self._path(kind, step).unlink()
 
-    def _end_segment(self, frame: _Frame, dumped: tuple[DumpFrame, NDArray, NDArray]) -> None:
+    def _end_segment(self, frame: EnergyFrame, dumped: tuple[DumpFrame, NDArray, NDArray]) -> None:
         start = self._segment_start
         assert start is not None
         t = self._totals
@@ -276,7 +176,7 @@ class EnergyMeter:
         t["elastic_energy_change_j"] += frame.energy["elastic"] - start["elastic"]
         t["dissipated_j"] += sum(start.values()) - sum(frame.energy.values())
         drawn = self._drawn_at(frame.step)
-        after = self._frame(frame.step, *dumped, drawn) if drawn.size else frame
+        after = self._frame(frame.step, dumped, drawn) if drawn.size else frame
         t["drawn_out_kinetic_j"] += frame.energy["kinetic"] - after.energy["kinetic"]
         t["drawn_out_elastic_j"] += frame.energy["elastic"] - after.energy["elastic"]
         self._segment_start = dict(after.energy)
@@ -340,20 +240,3 @@ def meter_for(setup: CaveSetup, workdir: Path) -> EnergyMeter:
         every_steps=setup.energy_every_steps,
         layer_files=sorted((workdir / "top_up").glob("draw_*.data")),
     )
-
-
-def write_work_table(path: Path, table: pd.DataFrame) -> None:
-    """The per-element work (J) as CSV, units in the column names."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    table.to_csv(path, index=False, float_format="%.17g")
-
-
-def read_work_table(path: Path) -> pd.DataFrame:
-    """The table of :func:`write_work_table`; ValueError naming missing columns."""
-    if not Path(path).exists():
-        raise ValueError(f"{path} is missing: the draw writes it (re-run the draw)")
-    table = pd.read_csv(path)
-    missing = [c for c in WORK_COLUMNS if c not in table.columns]
-    if missing:
-        raise ValueError(f"{path}: missing columns {missing}")
-    return table.astype({"id": np.int64})

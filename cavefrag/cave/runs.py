@@ -28,10 +28,11 @@ from cavefrag.cave.deck import (
     write_element_files,
 )
 from cavefrag.cave.draw_log import read_draw_log
-from cavefrag.cave.energy import WORK_TABLE, meter_for, write_work_table
+from cavefrag.cave.energy import meter_for
 from cavefrag.cave.packing import DRAW_STREAM, SETTLE_STREAM
 from cavefrag.cave.progress import DrawProgress, is_progress_line
 from cavefrag.cave.setup import CaveSetup
+from cavefrag.cave.work_table import WORK_TABLE, write_work_table
 from cavefrag.core.constants import STANDARD_GRAVITY_M_S2
 from cavefrag.core.progress import ThermoProgress
 from cavefrag.liggghts.ave_time import read_ave_time
