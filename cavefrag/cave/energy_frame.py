@@ -82,20 +82,16 @@ def energy_frame(
     i, j = lookup[pairs[:, 0].astype(np.int64)], lookup[pairs[:, 1].astype(np.int64)]
     k = lookup[walls[:, 8].astype(np.int64)]
     if np.any(i < 0) or np.any(j < 0) or np.any(k < 0):
-        raise ValueError(
-            f"energy frame at step {step}: a contact names an element missing from the atoms"
-        )
+        raise ValueError(f"energy frame at step {step}: a contact names an element missing from the atoms")
     keep = np.ones(ids.size, dtype=bool) if drop is None else ~np.isin(ids, drop)
     pair_keep, wall_keep = keep[i] & keep[j], keep[k]
     i, j, pairs, k, walls = i[pair_keep], j[pair_keep], pairs[pair_keep], k[wall_keep], walls[wall_keep]
     overlaps.add(step, pair_overlap_ratio(pairs[:, 6], radius[i], radius[j]),
-                      wall_overlap_ratio(walls[:, 12], radius[k]))  # fmt: skip
+                 wall_overlap_ratio(walls[:, 12], radius[k]))  # fmt: skip
     vh, wh = half_step_velocities(v, w, f, t, mass, radius, law.timestep_s)
     pr = pair_rates(law, i, j, pairs[:, 3:6], pairs[:, 6], x, v, vh, w, wh, radius, mass,
                     periodic_lengths_m)  # fmt: skip
-    wr = wall_rates(
-        law, k, walls[:, 0:3], walls[:, 9:12], walls[:, 12], x, v, vh, w, wh, radius, mass
-    )
+    wr = wall_rates(law, k, walls[:, 0:3], walls[:, 9:12], walls[:, 12], x, v, vh, w, wh, radius, mass)
     power = {}
     for channel in CHANNELS:
         pair_w, wall_w = getattr(pr, f"{channel}_w"), getattr(wr, f"{channel}_w")
