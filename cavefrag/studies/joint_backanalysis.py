@@ -12,7 +12,7 @@ normal scores of its prior (value = prior quantile Φ(z), weight = the normal de
 the uncertainty section's distributions works); ρ, the AR(1) correlation of the sieving error model
 (:mod:`cavefrag.hybrid.sieving_error`: residuals of passing, σ integrated out), on its own nodes. The
 forward model is the uncertainty study's
-:class:`~cavefrag.studies.uncertainty.propagation.SampledModel` (the DEM histories fixed), run once
+:class:`~cavefrag.studies.uncertainty.sampled_model.SampledModel` (the DEM histories fixed), run once
 on :data:`~cavefrag.studies.joint_predictions.XI_MODEL_NODES` ξ ×
 :data:`~cavefrag.studies.joint_predictions.MODEL_SCORES` per nuisance
 (:class:`~cavefrag.studies.joint_predictions.PredictionGrid`, independent of the data); the

@@ -1,6 +1,6 @@
 """What the joint back-analysis of ξ needs from the model (:mod:`cavefrag.studies.joint_backanalysis`):
 the measured sievings as campaigns, and the uncertainty study's
-:class:`~cavefrag.studies.uncertainty.propagation.SampledModel` (the DEM histories fixed) run once on
+:class:`~cavefrag.studies.uncertainty.sampled_model.SampledModel` (the DEM histories fixed) run once on
 :data:`XI_MODEL_NODES` log-spaced ξ × :data:`MODEL_SCORES` per nuisance input (each nuisance at the
 normal scores of its prior: value = prior quantile Φ(z)), independent of the data; and the drawpoint
 passing at ξ alone for the least-squares fit.
@@ -21,7 +21,7 @@ from cavefrag.core.stages import CAVE_STAGES
 from cavefrag.hybrid.sieving_error import interpolation_operator
 from cavefrag.studies.uncertainty.input_keys import XI_KEY
 from cavefrag.studies.uncertainty.inputs import UncertainInput
-from cavefrag.studies.uncertainty.propagation import CHUNK_VALUES, SampledModel
+from cavefrag.studies.uncertainty.sampled_model import CHUNK_VALUES, SampledModel
 
 MODEL_SCORES = np.linspace(-3.5, 3.5, 15)
 """Normal scores of each nuisance input's model nodes (prior quantiles Φ(z))."""

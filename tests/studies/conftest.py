@@ -10,7 +10,7 @@ from cavefrag.config import validate_config
 from cavefrag.core.schema import load_schema
 from cavefrag.studies.joint_predictions import PredictionGrid
 from cavefrag.studies.uncertainty.inputs import UncertainInput, resolve_inputs
-from cavefrag.studies.uncertainty.propagation import SampledModel
+from cavefrag.studies.uncertainty.sampled_model import SampledModel
 from tests.studies.mines import TRUE_XI, broad_elements, default_mine
 
 

@@ -14,7 +14,7 @@ import yaml
 from cavefrag.comminution.compression import void_ratio_from_porosity
 from cavefrag.config import ConfigError, validate_config
 from cavefrag.hybrid.products import ElementLoading
-from cavefrag.studies.uncertainty.propagation import DrawnElements
+from cavefrag.studies.uncertainty.element_pairs import DrawnElements
 
 REPO = Path(__file__).resolve().parents[2]
 WINDOWS = ("00-06mo", "06-12mo")

@@ -25,7 +25,7 @@ from cavefrag.studies.joint_predictions import (
     nuisance_values,
 )
 from cavefrag.studies.uncertainty.input_keys import XI_KEY
-from cavefrag.studies.uncertainty.propagation import SampledModel
+from cavefrag.studies.uncertainty.sampled_model import SampledModel
 from tests.studies.mines import TRUE_XI, WINDOWS
 
 SIEVES_M = np.array([2.0, 1.5, 1.0, 0.75, 0.5, 0.3, 0.2, 0.1, 0.05, 0.02, 0.01, 0.005, 0.002, 0.001])

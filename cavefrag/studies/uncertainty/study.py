@@ -25,8 +25,10 @@ from cavefrag.core.stages import SAG_FEED_STAGE
 from cavefrag.hybrid.prediction import DrawnSector
 from cavefrag.hybrid.products import nominal_loading
 from cavefrag.hybrid.windows import element_loading, shear_efficiency
+from cavefrag.studies.uncertainty.element_pairs import DrawnElements
 from cavefrag.studies.uncertainty.inputs import UncertainInput, derived_xi, resolve_inputs
-from cavefrag.studies.uncertainty.propagation import STATISTICS, DrawnElements, Propagated, SampledModel
+from cavefrag.studies.uncertainty.propagation import STATISTICS, Propagated
+from cavefrag.studies.uncertainty.sampled_model import SampledModel
 from cavefrag.studies.uncertainty.sampling import (
     InputSamples,
     check_samples,

@@ -19,8 +19,10 @@ from cavefrag.core.schema import load_schema
 from cavefrag.core.stages import CAVE_STAGES
 from cavefrag.hybrid.products import CaveMaterial, ElementLoading
 from cavefrag.hybrid.windows import window_products
+from cavefrag.studies.uncertainty.element_pairs import DrawnElements
 from cavefrag.studies.uncertainty.inputs import resolve_inputs
-from cavefrag.studies.uncertainty.propagation import DrawnElements, SampledModel, propagate
+from cavefrag.studies.uncertainty.propagation import propagate
+from cavefrag.studies.uncertainty.sampled_model import SampledModel
 from cavefrag.studies.uncertainty.sampling import correlation_matrix, sample_inputs
 from cavefrag.studies.uncertainty.study import band_table, output_values, sobol_indices
 from tests.studies.mines import REPO, WINDOWS, broad_elements, default_mine
