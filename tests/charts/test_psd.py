@@ -12,7 +12,7 @@ from matplotlib.colors import to_rgba
 from cavefrag.charts.psd import Bands, cave_to_mill_dem_chart, drawpoint_vs_time_chart
 from cavefrag.comminution import psd
 from cavefrag.hybrid.backanalysis import synthetic_measured
-from tests.charts.conftest import PSD_PIXELS, assert_png
+from tests.charts.helpers import PSD_PIXELS, assert_png
 
 # -- realistic PSDs ------------------------------------------------------------------------------
 

@@ -10,7 +10,7 @@ import pytest
 from matplotlib.colors import LogNorm, to_rgba
 
 from cavefrag.charts.sections import ZONE_COLOURS, sector_section_chart
-from tests.charts.conftest import assert_png, section_pixels
+from tests.charts.helpers import assert_png, section_pixels
 
 
 @pytest.fixture
