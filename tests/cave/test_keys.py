@@ -1,5 +1,5 @@
-"""The cave DEM keys: a run at another rank count or with another deck is never reused, and moving an
-import of a deck module keeps the key."""
+"""The cave DEM keys: a run at another rank count or with another deck is never reused, moving an
+import of a deck module keeps the key, and the order a config writes its keys in does not matter."""
 
 from __future__ import annotations
 
@@ -7,6 +7,8 @@ import copy
 from pathlib import Path
 
 from cavefrag.cave import keys as cave_keys
+from cavefrag.cave.isolated_draw import isolated_draw_params
+from cavefrag.cave.keys import draw_params, settle_params
 from cavefrag.config import load_config
 
 REPO = Path(__file__).resolve().parents[2]
@@ -60,3 +62,15 @@ def test_deck_key_ignores_imports_docstrings_and_comments(tmp_path, monkeypatch)
     assert fingerprint_with(text + "\n# a comment\n\n") == before
     assert fingerprint_with(text + "\nEXTRA_SLOT = 1\n") != before
     assert fingerprint_with(text.replace("    return values\n", "    return dict(values)\n")) != before
+
+
+def test_cave_dem_params_do_not_depend_on_the_order_the_config_wrote_its_keys_in():
+    """Snakemake compares params with their order: the same values written in another order (a mine that
+    lists cave.draw's keys differently) must give the same params, or a shared DEM run would re-run."""
+    cfg = load_config(REPO / "config" / "ci.yaml")
+    reordered = copy.deepcopy(cfg)
+    for section in ("sector", "dem", "draw"):
+        reordered["cave"][section] = dict(reversed(list(cfg["cave"][section].items())))
+    assert list(reordered["cave"]["draw"]) != list(cfg["cave"]["draw"])
+    for params in (settle_params, draw_params, isolated_draw_params):
+        assert repr(params(reordered)) == repr(params(cfg)), params.__name__

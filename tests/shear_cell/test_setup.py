@@ -1,4 +1,5 @@
-"""The shear-cell DEM keys: an explicit whitelist that the DEM rules' params and the hash both use."""
+"""The shear-cell DEM keys (cavefrag.shear_cell.setup): an explicit whitelist that the DEM rules' params
+and the hash both use."""
 
 from __future__ import annotations
 
@@ -11,7 +12,7 @@ from cavefrag.core.hashing import config_hash
 from cavefrag.core.schema import load_schema
 from cavefrag.shear_cell.setup import DEM_CONFIG_KEYS, ShearCellSetup, dem_params
 
-REPO = Path(__file__).resolve().parent.parent
+REPO = Path(__file__).resolve().parents[2]
 NOT_DEM = {"shear_cell": {"study_xi", "study_stress"}, "numerics": set()}
 """Keys of the DEM sections that the runs do not read: post-processing lists. (MPI ranks are keyed:
 a run's last digits change with the decomposition.)"""
@@ -46,19 +47,3 @@ def test_hash_changes_with_every_dem_key_and_no_other(cfg):
 def test_the_setup_reads_only_whitelisted_keys(cfg):
     only = dem_params(cfg)
     assert ShearCellSetup.from_config(only) == ShearCellSetup.from_config({k: cfg[k] for k in only})
-
-
-def test_cave_dem_params_do_not_depend_on_the_order_the_config_wrote_its_keys_in(cfg):
-    """Snakemake compares params with their order: the same values written in another order (a mine that
-    lists cave.draw's keys differently) must give the same params, or a shared DEM run would re-run."""
-    import copy
-
-    from cavefrag.cave.isolated_draw import isolated_draw_params
-    from cavefrag.cave.keys import draw_params, settle_params
-
-    reordered = copy.deepcopy(cfg)
-    for section in ("sector", "dem", "draw"):
-        reordered["cave"][section] = dict(reversed(list(cfg["cave"][section].items())))
-    assert list(reordered["cave"]["draw"]) != list(cfg["cave"]["draw"])
-    for params in (settle_params, draw_params, isolated_draw_params):
-        assert repr(params(reordered)) == repr(params(cfg)), params.__name__
