@@ -50,7 +50,6 @@ def test_the_cave_numbers_are_covered():
         ("cave.sector.boundary", "open", "'cave.sector.boundary' = 'open': 'open' is not one of"),
         ("cave.shear_efficiency_xi", "from_shear_cel", "'cave.shear_efficiency_xi' = 'from_shear_cel'"),
         ("cave.shear_efficiency_xi", 1.5, "'cave.shear_efficiency_xi' = 1.5"),
-        ("cave.dem.timestep_s", 0.01, "the largest allowed timestep is"),
         ("cave.loading", "rebop", "'cave.loading' = 'rebop': 'rebop' is not one of ['dem', 'nominal']"),
         ("mine.report_months", [12.0, 6.0], "must be positive and increasing"),
         ("cave.air_gap_table", {"months": [0.0, 12.0, 6.0], "height_m": [10.0, 20.0, 30.0]}, "must increase"),
@@ -72,6 +71,11 @@ def test_the_cave_numbers_are_covered():
 )
 def test_bad_cave_value_is_refused_with_key_and_value(base, key, value, message):
     assert message in rejected(base, key, value)
+
+
+def test_a_cave_timestep_past_the_critical_time_is_refused_with_key_and_value(base):
+    """The stability case of a timestep past the critical time (docs/design.md §10), before any deck."""
+    assert "the largest allowed timestep is" in rejected(base, "cave.dem.timestep_s", 0.01)
 
 
 def test_measured_file_that_is_not_there_is_refused(base, tmp_path, monkeypatch):

@@ -9,6 +9,8 @@ from hypothesis import strategies as st
 
 from cavefrag.comminution import psd
 from cavefrag.comminution.appearance import APPEARANCE_CONVENTIONS, appearance_matrix, break_psd
+from cavefrag.comminution.t_family import TFamily
+from tests.comminution.builders import BATCH_GRID, BATCH_T_FAMILY
 from tests.conftest import example_t_family
 
 
@@ -61,3 +63,26 @@ def test_property_breakage_conserves_mass_and_never_coarsens(weights, t10, conve
     assert np.all(product >= 0.0)
     assert product.sum() == pytest.approx(1.0, abs=1e-12)
     assert np.all(psd.passing(product) >= psd.passing(feed) - 1e-12)
+
+
+# --- batches -------------------------------------------------------------------------------------
+
+
+def test_appearance_matrix_with_array_scale_equals_loop() -> None:
+    rng = np.random.default_rng(5)
+    rows = 9
+    scale = rng.uniform(0.3, 4.0, rows)
+    scale[2] = 1.0
+    batch_family = TFamily(BATCH_T_FAMILY.t10_pct, BATCH_T_FAMILY.tn_pct, scale=scale)
+    one_t10 = np.repeat(rng.uniform(0.5, 60.0, (rows, 1)), BATCH_GRID.n, axis=1)  # a crusher: one t10 per row
+    per_class = rng.uniform(0.0, 60.0, (rows, BATCH_GRID.n))  # a t10 per parent class (size effect)
+    for convention in APPEARANCE_CONVENTIONS:
+        for t10 in (one_t10, per_class):
+            batch = appearance_matrix(BATCH_GRID, t10, batch_family, convention=convention)
+            for k in range(rows):
+                single_family = TFamily(BATCH_T_FAMILY.t10_pct, BATCH_T_FAMILY.tn_pct, scale=float(scale[k]))
+                expected = appearance_matrix(BATCH_GRID, t10[k], single_family, convention=convention)
+                np.testing.assert_array_equal(batch[k], expected)
+            np.testing.assert_allclose(batch.sum(axis=-2), 1.0, rtol=0.0, atol=1e-12)
+    with pytest.raises(ValueError, match=r"t_family.scale of shape \(9,\) does not broadcast"):
+        appearance_matrix(BATCH_GRID, one_t10[0], batch_family)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import warnings
 
 import numpy as np
@@ -21,6 +22,7 @@ from cavefrag.comminution.compression import (
     relative_breakage,
     total_breakage,
 )
+from tests.comminution.builders import ROUND_OFF, STABILITY_GRID, STABILITY_PRIMARY, assert_finite_psd, strict
 
 GRID = psd.sieve_series(2.0, 1e-4)
 ROCK = HardinParameters(strength_pa=20e6, n_b=1.0, void_ratio_ref=0.6, void_ratio_exponent=1.0)
@@ -253,3 +255,37 @@ def test_largest_size_ignores_a_fitted_tail() -> None:
     assert primary[0] > 0.0 and d_max < GRID.upper_m[0]
     assert psd.passing_at(GRID, primary, d_max) >= 0.99
     assert psd.passing_at(GRID, primary, d_max / np.sqrt(2.0)) < 0.99
+
+
+# --- stability: Hardin compression at extreme stress and void ratio ------------------------------
+
+
+STRESSES_PA = [0.0, 1e-300, 1.0, 1e3, 20e6, 2e10, 1e12, 1e300]
+VOID_RATIOS = [1e-300, 1e-6, 0.6, 10.0, 1e6]
+
+
+@pytest.mark.parametrize("void_ratio", VOID_RATIOS)
+def test_hardin_compression_at_extreme_stress_stays_between_the_feed_and_the_fractal_grading(void_ratio):
+    with strict():
+        products = np.stack(
+            [
+                compression_breakage(STABILITY_GRID, STABILITY_PRIMARY, s, void_ratio, ROCK, 2.5)
+                for s in STRESSES_PA
+            ]
+        )
+    assert_finite_psd(products, STABILITY_PRIMARY)
+    fractal = psd.fractal(STABILITY_GRID, float(largest_size_m(STABILITY_GRID, STABILITY_PRIMARY)), 2.5)
+    envelope = np.maximum(psd.passing(fractal), psd.passing(STABILITY_PRIMARY))  # the finest it may get
+    assert np.all(psd.passing(products) <= envelope + ROUND_OFF)
+    assert np.all(np.diff(psd.passing(products), axis=0) >= -ROUND_OFF)  # more stress, never coarser
+    np.testing.assert_array_equal(products[0], STABILITY_PRIMARY)  # σ_oct = 0 breaks nothing
+
+
+def test_hardin_limits_of_the_void_ratio_and_refused_inputs():
+    with strict():
+        b_r = predicted_relative_breakage(np.array(STRESSES_PA[1:-1]), 1e-300, ROCK)
+    assert np.all(b_r < 1e-290)  # e → 0 (no voids, κ = 1): no room to crush, up to σ_oct = 1e12 Pa
+    with pytest.raises(ValueError, match=r"void_ratio must be finite and > 0, got 0\.0"):
+        compression_breakage(STABILITY_GRID, STABILITY_PRIMARY, 1e6, 0.0, ROCK)
+    with pytest.raises(ValueError, match="octahedral_stress_pa must be finite and ≥ 0 Pa, got inf"):
+        compression_breakage(STABILITY_GRID, STABILITY_PRIMARY, math.inf, 0.6, ROCK)

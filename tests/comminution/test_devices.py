@@ -1,4 +1,6 @@
-"""Handling-circuit devices and flowsheet runner (cavefrag.comminution.devices and .circuit)."""
+"""Circuit devices (cavefrag.comminution.devices): the screen and grizzly, the Whiten crusher, any device on
+random PSDs, batches of parameter rows, and the stability cases of a crusher with K1 ≈ K2 and of feeds with
+empty classes or no mass (docs/design.md §10)."""
 
 from __future__ import annotations
 
@@ -9,103 +11,41 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from cavefrag.comminution.breakage import OreBreakage
-from cavefrag.comminution.circuit import DEVICE_TYPES, build_device, build_flowsheet, run_flowsheet
+from cavefrag.comminution import psd
+from cavefrag.comminution.appearance import APPEARANCE_CONVENTIONS
+from cavefrag.comminution.circuit import DEVICE_TYPES, build_device, run_flowsheet
 from cavefrag.comminution.devices import Crusher, Grizzly, Screen
 from cavefrag.comminution.drops import OreBin, Stockpile, TransferPoint
-from cavefrag.comminution.psd import passing, rosin_rammler, sieve_series, size_at_passing
-from cavefrag.comminution.t_family import TFamily
-
-TF = TFamily(
-    np.array([10, 20, 30.0]),
-    {
-        2: [35, 59, 76],
-        4: [21, 38, 53],
-        25: [4.8, 9.8, 15],
-        50: [2.7, 5.5, 8.5],
-        75: [2.0, 4.0, 6.2],
-    },
+from cavefrag.comminution.psd import passing, rosin_rammler, size_at_passing
+from cavefrag.core.stability_cases import CRUSHER_K1_CLOSE_TO_K2, CRUSHER_K1_NOT_BELOW_K2
+from tests.comminution.builders import (
+    BATCH_GRID,
+    BATCH_ORE,
+    BATCH_PRIMARY,
+    FEED,
+    GRID,
+    ONE_CLASS,
+    ORE,
+    REP,
+    ROUND_OFF,
+    SPECS,
+    STABILITY_GRID,
+    STABILITY_ORE,
+    STABILITY_PRIMARY,
+    apply_each,
+    assert_finite_psd,
+    assert_psd,
+    assert_rows_conserve_mass,
+    p50,
+    random_feeds,
+    row,
+    strict,
 )
-ORE = OreBreakage(60.0, 0.8, TF)
-GRID = sieve_series(2.0, 1e-4)
-REP = GRID.representative_m
-FEED = rosin_rammler(GRID, 0.4, 1.1)
-
-ROCK_BREAKER = {"type": "crusher", "name": "rock_breaker", "k1_m": 0.3, "k2_m": 0.6, "t10_pct": 10}
-SPECS = [
-    {
-        "type": "grizzly",
-        "name": "grizzly",
-        "d50c_m": 0.8,
-        "alpha": 4.0,
-        "bypass": 0.05,
-        "oversize": [ROCK_BREAKER],
-    },
-    {"type": "crusher", "name": "jaw", "k1_m": 0.15, "k2_m": 0.3, "k3": 2.3, "t10_pct": 15.0},
-    {"type": "transfer", "name": "conveyors", "drop_height_m": 3.0, "count": 4},
-    {"type": "bin", "name": "ore_bin", "drop_height_m": 10.0},
-    {"type": "stockpile", "name": "stockpile", "drop_height_m": 20.0},
-]
 
 
 def jaw(**kw: float | str) -> Crusher:
     params = {"k1_m": 0.15, "k2_m": 0.3, "k3": 2.3, "t10_pct": 15.0, **kw}
     return Crusher(name="jaw", ore=ORE, **params)
-
-
-def p50(psd: np.ndarray) -> float:
-    return size_at_passing(GRID, psd, 0.5)
-
-
-def assert_psd(psd: np.ndarray) -> None:
-    assert psd.shape == (GRID.n,)
-    assert np.all(psd >= 0.0)
-    assert abs(psd.sum() - 1.0) <= 1e-12
-
-
-# --- mass conservation ---------------------------------------------------------------------------
-
-
-@pytest.mark.parametrize("spec", SPECS, ids=lambda s: s["name"])
-def test_every_device_conserves_mass_and_changes_the_feed(spec: dict) -> None:
-    out = build_device(spec, ORE).apply(GRID, FEED)
-    assert_psd(out)
-    assert abs(out.sum() - FEED.sum()) <= 1e-12
-    assert p50(out) < p50(FEED)  # each of these devices breaks something
-
-
-def test_flowsheet_keeps_every_intermediate_and_gets_finer() -> None:
-    devices = build_flowsheet(SPECS, ORE)
-    assert [type(d) for d in devices] == [Screen, Crusher, TransferPoint, OreBin, Stockpile]
-    results = run_flowsheet(GRID, FEED, devices)
-    assert [name for name, _ in results] == [s["name"] for s in SPECS]
-    previous = FEED
-    for _, psd in results:
-        assert_psd(psd)
-        assert np.all(passing(psd) >= passing(previous) - 1e-12)  # breakage only moves mass down
-        assert p50(psd) < p50(previous)
-        previous = psd
-    # the results are the devices applied one after the other
-    np.testing.assert_allclose(results[1][1], devices[1].apply(GRID, results[0][1]), atol=1e-15)
-
-
-def test_run_flowsheet_rejects_a_device_that_loses_mass() -> None:
-    class Leaky:
-        name = "leaky"
-
-        def apply(self, grid, retained):
-            return 0.999 * np.asarray(retained)
-
-    with pytest.raises(ValueError, match=r"'leaky' does not conserve mass"):
-        run_flowsheet(GRID, FEED, [Leaky()])
-
-
-def test_run_flowsheet_checks_the_feed() -> None:
-    with pytest.raises(ValueError, match="feed mass fractions must sum to 1"):
-        run_flowsheet(GRID, 2 * FEED, ())
-    with pytest.raises(ValueError, match="30 classes"):
-        run_flowsheet(GRID, FEED[:-1] / FEED[:-1].sum(), ())
-    assert run_flowsheet(GRID, FEED, ()) == []
 
 
 # --- screen --------------------------------------------------------------------------------------
@@ -227,37 +167,6 @@ def test_t1_knot_crusher_is_coarser_at_low_t10() -> None:
     assert p50(knot.apply(GRID, FEED)) > 1.1 * p50(continued.apply(GRID, FEED))
 
 
-# --- drops ---------------------------------------------------------------------------------------
-
-
-@pytest.mark.parametrize("device", [TransferPoint, OreBin, Stockpile])
-def test_zero_drop_returns_feed(device: type) -> None:
-    kwargs = {"count": 3} if device is TransferPoint else {}
-    out = device(name="d", ore=ORE, drop_height_m=0.0, **kwargs).apply(GRID, FEED)
-    np.testing.assert_array_equal(out, FEED)
-    if device is not TransferPoint:
-        np.testing.assert_array_equal(device(name="d", ore=ORE).apply(GRID, FEED), FEED)
-
-
-def test_more_and_higher_drops_are_finer() -> None:
-    def transfer(h: float, n: int) -> float:
-        return p50(TransferPoint(name="t", ore=ORE, drop_height_m=h, count=n).apply(GRID, FEED))
-
-    assert transfer(3.0, 4) < transfer(3.0, 2) < transfer(3.0, 1) < p50(FEED)
-    assert transfer(20.0, 1) < transfer(3.0, 1)
-    # count drops in series = the single drop applied count times
-    once = TransferPoint(name="t", ore=ORE, drop_height_m=3.0)
-    twice = TransferPoint(name="t", ore=ORE, drop_height_m=3.0, count=2)
-    np.testing.assert_allclose(twice.apply(GRID, FEED), once.apply(GRID, once.apply(GRID, FEED)))
-    # a bin with a filling drop breaks exactly like one transfer drop of the same height
-    np.testing.assert_allclose(
-        OreBin(name="b", ore=ORE, drop_height_m=10.0).apply(GRID, FEED),
-        TransferPoint(name="t", ore=ORE, drop_height_m=10.0).apply(GRID, FEED),
-        rtol=0,
-        atol=1e-15,
-    )
-
-
 # --- property test -------------------------------------------------------------------------------
 
 
@@ -311,111 +220,229 @@ def test_random_devices_keep_psds_valid(raw: list[float], device) -> None:
         assert abs(under.sum() + over.sum() - feed.sum()) <= 1e-12
 
 
-# --- configuration errors ------------------------------------------------------------------------
+# --- batches: a batch of parameter rows equals the loop over its rows ----------------------------
+
+
+def test_screen_with_array_parameters_equals_loop() -> None:
+    rng = np.random.default_rng(21)
+    rows = 8
+    p = {
+        "d50c_m": rng.uniform(0.2, 1.5, rows),
+        "alpha": rng.uniform(1.0, 20.0, rows),
+        "bypass": rng.uniform(0.0, 0.2, rows),
+    }
+    feeds = random_feeds(rng, rows)
+    np.testing.assert_array_equal(
+        Screen(name="s", **p).apply(BATCH_GRID, feeds),
+        apply_each(lambda k: Screen(name="s", **row(p, k)), feeds),
+    )
+    under, over = Screen(name="s", **p).split(BATCH_GRID, feeds)
+    for k in range(rows):
+        expected = Screen(name="s", **row(p, k)).split(BATCH_GRID, feeds[k])
+        np.testing.assert_array_equal(under[k], expected[0])
+        np.testing.assert_array_equal(over[k], expected[1])
+
+
+def test_screen_oversize_devices_run_per_row_and_rows_without_oversize_skip_them() -> None:
+    rng = np.random.default_rng(22)
+    rows = 6
+    feeds = random_feeds(rng, rows)
+    # rows 1 and 4: a sharp screen with all the feed below its cut: no oversize mass at all
+    feeds[[1, 4]] = np.where(BATCH_GRID.upper_m < 0.05, feeds[[1, 4]], 0.0)
+    feeds[[1, 4]] /= feeds[[1, 4]].sum(axis=1, keepdims=True)
+    p = {
+        "d50c_m": rng.uniform(0.6, 1.2, rows),
+        "alpha": np.where(np.isin(np.arange(rows), [1, 4]), 1e4, rng.uniform(2.0, 6.0, rows)),
+        "bypass": np.where(np.isin(np.arange(rows), [1, 4]), 0.0, 0.03),
+    }
+    breaker = {
+        "k1_m": rng.uniform(0.2, 0.4, rows),
+        "k2_m": rng.uniform(0.5, 0.8, rows),
+        "t10_pct": rng.uniform(2.0, 20.0, rows),
+    }
+    ore = {"a_pct": rng.uniform(50.0, 80.0, rows), "t_family_scale": rng.uniform(0.5, 2.0, rows)}
+
+    def grizzly(values: dict, breaker_values: dict, ore_values: dict) -> Screen:
+        rock_breaker = Crusher(name="rb", ore=BATCH_ORE.with_values(**ore_values), **breaker_values)
+        return Screen(name="g", **values, oversize=(rock_breaker,))
+
+    batch_grizzly = grizzly(p, breaker, ore)
+    assert np.all(batch_grizzly.split(BATCH_GRID, feeds)[1][[1, 4]].sum(axis=1) == 0.0)
+    batch = batch_grizzly.apply(BATCH_GRID, feeds)
+    loop = apply_each(lambda k: grizzly(row(p, k), row(breaker, k), row(ore, k)), feeds)
+    np.testing.assert_array_equal(batch, loop)
+    np.testing.assert_array_equal(batch[[1, 4]], feeds[[1, 4]])  # nothing to break: the feed back
+    assert_rows_conserve_mass(batch, feeds)
+
+
+def test_crusher_with_array_parameters_equals_loop() -> None:
+    rng = np.random.default_rng(23)
+    rows = 7
+    p = {
+        "k1_m": rng.uniform(0.05, 0.2, rows),
+        "k2_m": rng.uniform(0.25, 0.6, rows),
+        "k3": rng.uniform(1.0, 4.0, rows),
+        "t10_pct": rng.uniform(2.0, 40.0, rows),
+    }
+    p["k3"][:3] = [2.0, 0.5, 1.0]  # exponents NumPy evaluates without pow for a scalar
+    scale = rng.uniform(0.4, 2.5, rows)
+    feeds = random_feeds(rng, rows)
+    for appearance in APPEARANCE_CONVENTIONS:
+        batch_ore = BATCH_ORE.with_values(t_family_scale=scale)
+        batch = Crusher(name="c", ore=batch_ore, appearance=appearance, **p).apply(BATCH_GRID, feeds)
+
+        def crusher(k: int, appearance: str = appearance) -> Crusher:
+            return Crusher(
+                name="c",
+                ore=BATCH_ORE.with_values(t_family_scale=scale[k]),
+                appearance=appearance,
+                **row(p, k),
+            )
+
+        loop = apply_each(crusher, feeds)
+        np.testing.assert_array_equal(batch, loop)
+        assert_rows_conserve_mass(batch, feeds)
+        assert np.all(batch[BATCH_GRID.representative_m[None, :] >= p["k2_m"][:, None]] < 1e-14)
+    # scalar parameters on a batch of feeds: one B for all rows, each row as alone
+    jaw = Crusher(name="c", ore=BATCH_ORE, k1_m=0.1, k2_m=0.3, t10_pct=12.0)
+    np.testing.assert_array_equal(jaw.apply(BATCH_GRID, feeds), apply_each(lambda k: jaw, feeds))
+    classification = Crusher(name="c", ore=BATCH_ORE, **p).classification(BATCH_GRID.representative_m)
+    assert classification.shape == (rows, BATCH_GRID.n)
+
+
+def test_devices_refuse_parameters_that_do_not_fit_the_feed() -> None:
+    crusher = Crusher(name="c", ore=BATCH_ORE, k1_m=np.full(3, 0.1), k2_m=0.3, t10_pct=10.0)
+    message = r"crusher 'c': k1_m has shape \(3,\), which does not broadcast to the feed's leading shape \(\)"
+    with pytest.raises(ValueError, match=message):
+        crusher.apply(BATCH_GRID, BATCH_PRIMARY)
+    screen = Screen(name="g", d50c_m=1.0, alpha=4.0, oversize=(crusher,))
+    with pytest.raises(ValueError, match=r"crusher 'c': k1_m has shape \(3,\).*\(2,\)"):
+        screen.apply(BATCH_GRID, np.broadcast_to(BATCH_PRIMARY, (2, BATCH_GRID.n)))
+    drop = TransferPoint(name="t", ore=BATCH_ORE.with_values(b_t_per_kwh=np.ones(4)), drop_height_m=3.0)
+    with pytest.raises(ValueError, match=r"transfer 't': ore b_t_per_kwh has shape \(4,\)"):
+        drop.apply(BATCH_GRID, np.broadcast_to(BATCH_PRIMARY, (5, BATCH_GRID.n)))
+
+
+def test_bad_parameter_arrays_of_devices_are_refused() -> None:
+    with pytest.raises(
+        ValueError, match=r"alpha must be a finite number or an array of them, got dtype bool"
+    ):
+        Screen(name="s", d50c_m=1.0, alpha=np.array([True]))
+    # a row whose t10 is too small to move anything out of a class that is all selected
+    hopeless = Crusher(name="c", ore=BATCH_ORE, k1_m=1e-7, k2_m=1e-6, t10_pct=np.array([10.0, 5e-324]))
+    with pytest.raises(
+        ValueError, match=r"crusher 'c': t10_pct 5e-324 breaks nothing out of class 0 .* at index 1"
+    ):
+        hopeless.apply(BATCH_GRID, np.broadcast_to(BATCH_PRIMARY, (2, BATCH_GRID.n)))
+
+
+# --- stability: a crusher with K1 ≈ K2 -----------------------------------------------------------
+
+
+def crusher(k1_m: float, k2_m: float, t10_pct: float = 20.0, appearance: str | None = None) -> Crusher:
+    return Crusher(
+        name="cone", ore=STABILITY_ORE, k1_m=k1_m, k2_m=k2_m, t10_pct=t10_pct, appearance=appearance
+    )
 
 
 @pytest.mark.parametrize(
-    ("spec", "match"),
-    [
-        (
-            {"type": "crusher", "name": "jaw", "k1_m": 0.3, "k2_m": 0.15, "t10_pct": 10},
-            r"crusher 'jaw': k1_m \(0\.3\) must be smaller than k2_m \(0\.15\)",
-        ),
-        (
-            {"type": "crusher", "name": "jaw", "k1_m": 0.3, "k2_m": 0.3, "t10_pct": 10},
-            r"k1_m \(0\.3\) must be smaller than k2_m \(0\.3\)",
-        ),
-        (
-            {"type": "mill", "name": "sag"},
-            r"'sag': unknown device type 'mill'; allowed types: screen, grizzly, crusher, transfer",
-        ),
-        ({"name": "x"}, r"device 'x': missing key 'type'"),
-        (
-            {"type": "transfer", "name": "chute", "drop_height_m": -1.0},
-            r"transfer 'chute': drop_height_m must be finite and ≥ 0, got -1\.0",
-        ),
-        (
-            {"type": "stockpile", "name": "pile", "drop_height_m": -2},
-            r"stockpile 'pile': drop_height_m must be finite and ≥ 0, got -2",
-        ),
-        (
-            {"type": "screen", "name": "deck", "d50c_m": 0.1, "alpha": 3, "bypass": 1.0},
-            r"screen 'deck': bypass must be in \[0, 1\), got 1\.0",
-        ),
-        (
-            {"type": "grizzly", "name": "g", "d50c_m": 0.8, "alpha": 0.0},
-            r"screen 'g': alpha must be finite and > 0, got 0\.0",
-        ),
-        (
-            {"type": "grizzly", "name": "g", "d50c_m": 0.8, "alpha": -1},
-            r"'g': alpha must be finite and > 0, got -1",
-        ),
-        (
-            {"type": "crusher", "name": "jaw", "k1_m": 0.1, "k2_m": 0.2, "t10_pct": 100.5},
-            r"crusher 'jaw': t10_pct must be in \(0, 100\], got 100\.5",
-        ),
-        (
-            {"type": "crusher", "name": "jaw", "k1_m": 0.1, "k2_m": 0.2, "t10_pct": "15"},
-            r"crusher 'jaw': t10_pct must be a finite number, got '15'",
-        ),
-        (
-            {"type": "transfer", "name": "belt", "drop_height_m": 3.0, "count": 0},
-            r"transfer 'belt': count must be ≥ 1, got 0",
-        ),
-        (
-            {"type": "transfer", "name": "belt", "drop_height_m": 3.0, "count": 2.5},
-            r"transfer 'belt': count must be an integer ≥ 1, got 2\.5",
-        ),
-        (
-            {"type": "bin", "name": "ore_bin", "drop_height_m": 10.0, "capacity_t": 500},
-            r"bin 'ore_bin': unexpected key 'capacity_t'",
-        ),
-        (
-            {"type": "transfer", "name": "belt", "count": 2},
-            r"transfer 'belt': missing key 'drop_height_m'",
-        ),
-        (
-            {"type": "crusher", "name": "jaw", "k1_m": 0.1, "k2_m": 0.2, "t10_pct": 10, "appearance": "jk"},
-            r"crusher 'jaw': appearance convention 'jk' is not one of t1_knot, no_t1_knot",
-        ),
-        (
-            {"type": "crusher", "k1_m": 0.1, "k2_m": 0.2, "t10_pct": 10},
-            r"unnamed crusher: missing key 'name'",
-        ),
-        (
-            {"type": "grizzly", "name": "g", "d50c_m": 0.8, "alpha": 4, "oversize": "breaker"},
-            r"grizzly 'g': oversize must be a list, got 'breaker'",
-        ),
-        (
-            {"type": "grizzly", "name": "g", "d50c_m": 0.8, "alpha": 4, "oversize": [{"x": 1}]},
-            r"device spec: missing key 'type'",
-        ),
-    ],
+    ("k1", "k2"),
+    [(0.1, 0.1), (0.2, 0.1)],
+    ids=CRUSHER_K1_NOT_BELOW_K2.ids(),
 )
-def test_bad_specs_are_rejected_with_a_clear_message(spec: dict, match: str) -> None:
-    with pytest.raises(ValueError, match=match):
-        build_device(spec, ORE)
+def test_a_crusher_with_k1_not_below_k2_is_refused(k1, k2):
+    with pytest.raises(
+        ValueError, match=rf"crusher 'cone': k1_m \({k1}\) must be smaller than k2_m \({k2}\)"
+    ):
+        crusher(k1, k2)
 
 
-def test_duplicate_names_are_rejected() -> None:
-    with pytest.raises(ValueError, match=r"duplicate device name 'jaw'"):
-        build_flowsheet([SPECS[1], {**SPECS[2], "name": "jaw"}], ORE)
-    nested = {**SPECS[0], "oversize": [{**ROCK_BREAKER, "name": "jaw"}]}
-    with pytest.raises(ValueError, match=r"duplicate device name 'jaw'"):
-        build_flowsheet([nested, SPECS[1]], ORE)
-    with pytest.raises(ValueError, match="must be a list of device specs"):
-        build_flowsheet(SPECS[1], ORE)
+@pytest.mark.parametrize(
+    ("k1", "k2"),
+    [
+        (0.1, 0.1 * (1 + 1e-12)),
+        (0.1, float(np.nextafter(0.1, 1.0))),
+        (1e-300, float(np.nextafter(1e-300, 1.0))),
+    ],
+    ids=CRUSHER_K1_CLOSE_TO_K2.ids(),
+)
+def test_a_crusher_with_k1_close_to_k2_is_the_sharp_classifier(k1, k2):
+    sizes = STABILITY_GRID.representative_m
+    with strict():
+        near = crusher(k1, k2)
+        c = near.classification(sizes)
+        product = near.apply(STABILITY_GRID, STABILITY_PRIMARY)
+    np.testing.assert_array_equal(c, np.where(sizes <= k1, 0.0, 1.0))  # the step at K1 = K2
+    assert_finite_psd(product, STABILITY_PRIMARY)
+    sharp = crusher(k1, k1 * (1.0 + 1e-6)).apply(
+        STABILITY_GRID, STABILITY_PRIMARY
+    )  # no class between K1 and K2 either
+    np.testing.assert_allclose(product, sharp, rtol=0.0, atol=ROUND_OFF)
 
 
-def test_defaults() -> None:
-    crusher = build_device({"type": "crusher", "name": "c", "k1_m": 0.1, "k2_m": 0.2, "t10_pct": 10}, ORE)
-    assert crusher.k3 == 2.3
-    assert crusher.appearance == ORE.appearance.crushers == "t1_knot"
-    drop = build_device({"type": "transfer", "name": "t", "drop_height_m": 1}, ORE)
-    assert drop.appearance == ORE.appearance.low_energy == "no_t1_knot"
-    screen = build_device({"type": "screen", "name": "s", "d50c_m": 0.1, "alpha": 2}, ORE)
-    assert (screen.bypass, screen.oversize, screen.alpha) == (0.0, (), 2.0)
-    assert build_device({"type": "transfer", "name": "t", "drop_height_m": 1}, ORE).count == 1
-    assert build_device({"type": "bin", "name": "b"}, ORE).drop_height_m == 0.0
-    assert build_device({"type": "stockpile", "name": "p"}, ORE).drop_height_m == 0.0
-    assert set(DEVICE_TYPES) == {"screen", "grizzly", "crusher", "transfer", "bin", "stockpile"}
+@pytest.mark.parametrize("appearance", APPEARANCE_CONVENTIONS)
+@pytest.mark.parametrize("t10", [1e-12, 1e-6, 1e-3, 100.0])
+def test_a_crusher_that_breaks_little_out_of_a_class_keeps_mass(appearance, t10):
+    """Small t10: 1 − B_jj C_j → 0, material recirculates ~1/(1 − B_jj) times; the solution must not
+    cancel those large numbers (it lost 1e-3 of the mass at t10 = 1e-12 %)."""
+    with strict():
+        product = crusher(0.1, 0.3, t10, appearance).apply(STABILITY_GRID, STABILITY_PRIMARY)
+    assert_finite_psd(product, STABILITY_PRIMARY)
+    assert np.all(product[STABILITY_GRID.representative_m >= 0.3] == 0.0)  # C = 1: all of it broken out
+
+
+# --- stability: feeds with empty classes and zero-mass streams -----------------------------------
+
+
+DEVICES = [
+    Screen(name="screen", d50c_m=0.2, alpha=3.0, bypass=0.1),
+    Grizzly(name="grizzly", d50c_m=0.5, alpha=3.0,
+            oversize=(Crusher(name="breaker", ore=STABILITY_ORE, k1_m=0.3, k2_m=0.8, t10_pct=10.0),)),
+    Crusher(name="crusher", ore=STABILITY_ORE, k1_m=0.1, k2_m=0.3, t10_pct=20.0),
+    TransferPoint(name="transfer", ore=STABILITY_ORE, drop_height_m=5.0, count=2),
+    OreBin(name="bin", ore=STABILITY_ORE, drop_height_m=10.0),
+    Stockpile(name="stockpile", ore=STABILITY_ORE, drop_height_m=0.0),
+]  # fmt: skip
+
+
+def feeds() -> dict[str, np.ndarray]:
+    gappy = STABILITY_PRIMARY.copy()
+    gappy[1::2] = 0.0  # every other class empty
+    out = {f"all-in-{name}": np.eye(STABILITY_GRID.n)[k] for name, k in ONE_CLASS.items()}
+    return out | {"every-other-class-empty": gappy / gappy.sum()}
+
+
+@pytest.mark.parametrize("feed_name", list(feeds()))
+@pytest.mark.parametrize("device", DEVICES, ids=lambda d: d.name)
+def test_every_device_takes_feeds_with_empty_classes(device, feed_name):
+    feed = feeds()[feed_name]
+    with strict():
+        product = device.apply(STABILITY_GRID, feed)
+    assert_finite_psd(product, feed)
+    if feed_name == "all-in-pan":
+        np.testing.assert_allclose(product, feed, rtol=0.0, atol=ROUND_OFF)  # nothing is finer than the pan
+
+
+@pytest.mark.parametrize("device", DEVICES, ids=lambda d: d.name)
+def test_a_zero_mass_stream_is_refused_by_every_device_and_the_circuit(device):
+    with pytest.raises(ValueError, match=rf"{device.name}' feed mass fractions must sum to 1, got 0.0"):
+        device.apply(STABILITY_GRID, np.zeros(STABILITY_GRID.n))
+    with pytest.raises(ValueError, match=r"^feed mass fractions must sum to 1, got 0\.0$"):
+        run_flowsheet(STABILITY_GRID, np.zeros(STABILITY_GRID.n), [device])
+
+
+class Untouchable:
+    """An oversize device that must not be given a (zero-mass) stream."""
+
+    name = "untouchable"
+
+    def apply(self, grid: psd.SizeGrid, retained: np.ndarray) -> np.ndarray:
+        raise AssertionError(f"an oversize device was called with {retained.sum()!r} of mass")
+
+
+def test_a_screen_with_no_oversize_mass_never_calls_its_oversize_devices():
+    sharp = Grizzly(name="sharp", d50c_m=0.5, alpha=800.0, oversize=(Untouchable(),))
+    fine = np.eye(STABILITY_GRID.n)[-1]
+    assert sharp.split(STABILITY_GRID, fine)[1].sum() == 0.0  # e^{α(1−x)} overflows: exactly nothing oversize
+    with strict():
+        np.testing.assert_array_equal(sharp.apply(STABILITY_GRID, fine), fine)

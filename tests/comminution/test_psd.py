@@ -8,6 +8,8 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from cavefrag.comminution import psd
+from cavefrag.core.stability_cases import NOT_A_PSD
+from tests.comminution.builders import ONE_CLASS, STABILITY_GRID, STABILITY_PRIMARY
 
 
 def test_sqrt2_series_spacing_and_bounds():
@@ -97,3 +99,39 @@ def test_property_percentiles_monotone(values):
     p80 = psd.size_at_passing(grid, retained, 0.8)
     assert 0.0 < p50 <= p80 <= grid.upper_m[0]
     assert psd.passing_at(grid, retained, p80) == pytest.approx(0.8, abs=1e-9)
+
+
+# --- stability: PSDs with empty classes and streams that are not PSDs ----------------------------
+
+
+@pytest.mark.parametrize("name", list(ONE_CLASS))
+def test_p50_and_p80_of_all_mass_in_one_class_lie_inside_that_class(name):
+    k = ONE_CLASS[name]
+    stats = psd.summary_statistics(STABILITY_GRID, np.eye(STABILITY_GRID.n)[k])
+    for key in ("p50_m", "p80_m"):
+        assert STABILITY_GRID.lower_m[k] <= stats[key] <= STABILITY_GRID.upper_m[k]
+    assert stats["p50_m"] < stats["p80_m"]
+
+
+@pytest.mark.parametrize(
+    ("retained", "message"),
+    [
+        (np.zeros(STABILITY_GRID.n), "must sum to 1, got 0.0"),
+        (0.3 * STABILITY_PRIMARY, "must sum to 1, got 0.3"),
+        (np.full(STABILITY_GRID.n, np.nan), "contains non-finite values"),
+        (
+            np.eye(STABILITY_GRID.n - 1)[0],
+            f"the PSD has {STABILITY_GRID.n - 1} classes, the grid {STABILITY_GRID.n}",
+        ),
+    ],
+    ids=NOT_A_PSD.ids(),
+)
+def test_p50_p80_and_passing_of_a_stream_that_is_not_a_psd_are_refused(retained, message):
+    """These returned the top sieve (4 m) for a zero-mass stream and 2.4e8 m for 30 % of a PSD."""
+    for helper in (
+        lambda: psd.size_at_passing(STABILITY_GRID, retained, 0.8),
+        lambda: psd.summary_statistics(STABILITY_GRID, retained),
+        lambda: psd.passing_at(STABILITY_GRID, retained, 0.01),
+    ):
+        with pytest.raises(ValueError, match=message):
+            helper()

@@ -36,3 +36,14 @@ def test_shi_kojovic_reduces_to_jk_with_b_equal_fmat_x():
     t10_sizes = t10_shi_kojovic_pct(100.0, np.array([0.01, 0.1, 1.0]), 60.0, f_mat)
     assert np.all(np.diff(t10_sizes) > 0.0)
     assert t10_shi_kojovic_pct(50.0, 0.1, 60.0, f_mat, e_min_j_per_kg=60.0) == 0.0
+
+
+@pytest.mark.parametrize("energy", [float("nan"), -1.0])
+def test_a_nan_or_negative_specific_energy_is_refused_by_both_t10_laws(energy: float) -> None:
+    """A NaN energy once came out as a NaN PSD (then a misleading 'loses mass'); Shi–Kojovic took a
+    negative energy as 0."""
+    with pytest.raises(ValueError, match="specific energy must be ≥ 0 J/kg"):
+        t10_jk_pct([1.0, energy], 50.0, 1.0)
+    with pytest.raises(ValueError, match="specific energy must be ≥ 0 J/kg"):
+        t10_shi_kojovic_pct([1.0, energy], 0.1, 50.0, 0.01)
+    assert np.isfinite(t10_jk_pct([np.inf], 50.0, 1.0)).all()

@@ -18,6 +18,7 @@ import yaml
 from cavefrag import config as cfgmod
 from cavefrag.comminution.checks import size_class_count
 from cavefrag.config import ConfigError, load_config, validate_config
+from cavefrag.core.stability_cases import TOO_MANY_SIZE_CLASSES
 from cavefrag.core.stages import CAVE_STAGES, RESERVED_STAGES
 from tests.config_cases import (
     BASE,
@@ -162,7 +163,7 @@ CLASS_COUNTS = [
 ]
 
 
-@pytest.mark.parametrize(("classes", "message"), CLASS_COUNTS, ids=[str(c) for c, _ in CLASS_COUNTS])
+@pytest.mark.parametrize(("classes", "message"), CLASS_COUNTS, ids=TOO_MANY_SIZE_CLASSES.ids())
 def test_too_many_size_classes_are_rejected_before_allocation(base, classes, message):
     text = rejected(base, "size_classes", {"top_m": 5.0, **classes})
     assert message in text

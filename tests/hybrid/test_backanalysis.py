@@ -11,6 +11,7 @@ from scipy import stats
 
 from cavefrag.comminution import psd
 from cavefrag.comminution.compression import HardinParameters
+from cavefrag.core.stability_cases import FLAT_MISFIT, NEARLY_FLAT_MISFIT
 from cavefrag.hybrid.backanalysis import fit_xi, misfit_function, predicted_passing_at, synthetic_measured
 from cavefrag.hybrid.measured import MeasuredPSD
 from cavefrag.hybrid.products import CaveMaterial, ElementLoading, cave_products
@@ -141,7 +142,7 @@ def test_interval_coverage_is_close_to_nominal():
 # -- (b) not identifiable ---------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("dependence", [0.0, 1e-7], ids=["independent", "negligible"])
+@pytest.mark.parametrize("dependence", [0.0, 1e-7], ids=FLAT_MISFIT.ids())
 def test_flat_misfit_is_not_identifiable(dependence):
     def predict(xi):
         return rosin_rammler(GRID, XI_TRUE, c=0.8 * (1 + dependence * xi))[None, :]
@@ -151,6 +152,26 @@ def test_flat_misfit_is_not_identifiable(dependence):
     assert fit.interval_low is None and fit.interval_high is None
     assert "not identifiable" in fit.message and "no optimum" in fit.message
     assert json.loads(json.dumps(fit.to_json(), allow_nan=False))["xi"] is None
+
+
+@pytest.mark.parametrize(
+    ("curvature", "identifiable"), [(1e-3, False), (3e-2, True)], ids=NEARLY_FLAT_MISFIT.ids()
+)
+def test_a_nearly_flat_misfit_with_an_interior_minimum_is_not_a_false_optimum(curvature, identifiable):
+    """The misfit has its minimum at ξ = 0.05 but varies by ~20 % over [1e-4, 1]: under the 95 %
+    threshold everywhere, the interval is open at both ends and the optimum is noise."""
+
+    def predict(xi):
+        c = 0.8 * (1.0 + curvature * (math.log10(xi) - math.log10(XI_TRUE)) ** 2)
+        return rosin_rammler(GRID, XI_TRUE, c=c)[None, :]
+
+    fit = fit_xi(predict, [measured_at(XI_TRUE, 0.01, seed=1)], GRID)
+    assert fit.identifiable is identifiable
+    if identifiable:
+        assert fit.interval_low < XI_TRUE < fit.interval_high
+    else:
+        assert fit.interval_low is None and fit.interval_high is None
+        assert "not identifiable" in fit.message and "open, open" in fit.message
 
 
 # -- (c) optimum on a bound; interval open on one side ----------------------------------------------

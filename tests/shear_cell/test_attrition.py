@@ -8,28 +8,11 @@ import math
 import numpy as np
 import pytest
 
+from cavefrag.core.stability_cases import NO_DECAY
 from cavefrag.shear_cell import attrition, exponential_fit, lab
+from tests.shear_cell.slip_runs import E_R2, KN, R_M, heterogeneous_run, uniform_run
 
-R_M = 1.5e-3  # particle radius (m)
-KN = 2.5e3  # soft, PFC-like normal stiffness (N/m), docs/design.md §6
-E_R2 = KN * R_M**2  # J
 ALPHA_B_PAPER = 0.04650 * 0.03245  # per unit strain, reconstructed from the paper's §3.3 figures
-
-
-def uniform_run(n_samples: int = 100, n_particles: int = 7, w_j: float = 1.0e-5, dgamma: float = 0.5):
-    strain = dgamma * np.arange(1, n_samples + 1)
-    work = np.full((n_samples, n_particles), w_j)
-    return strain, work
-
-
-def heterogeneous_run(seed: int = 20030101, n_samples: int = 200, n_particles: int = 1000):
-    """Persistent per-particle lognormal factor × per-sample lognormal events, mean w/E = 0.015 per sample."""
-    rng = np.random.default_rng(seed)
-    sigma_particle, sigma_sample, mean_w_over_e = 0.2, 0.5, 0.015
-    per_particle = rng.lognormal(-(sigma_particle**2) / 2, sigma_particle, n_particles)
-    per_sample = rng.lognormal(-(sigma_sample**2) / 2, sigma_sample, (n_samples, n_particles))
-    strain = 0.5 * np.arange(1, n_samples + 1)
-    return strain, mean_w_over_e * E_R2 * per_particle * per_sample
 
 
 # ---------------------------------------------------------------------------------------------- (a)
@@ -333,3 +316,33 @@ def test_results_are_frozen():
         result.xi = 0.2  # type: ignore[misc]
     with pytest.raises(dataclasses.FrozenInstanceError):
         result.fit.rate = 0.0  # type: ignore[misc]
+
+
+# ---------------------------------------------------------------------------------------------- (h)
+# the stability cases (docs/design.md §10): a decay that is not exponential, or none, is flagged
+
+
+def test_a_non_exponential_decay_is_flagged_and_an_exact_one_is_not():
+    """Unequal slip work (Jensen) at ξ = 1 bends ⟨M⟩(W) away from an exponential; uniform work at the
+    same ξ and a stronger decay is exactly exponential, so the flag is about the shape, not ξ."""
+    strain, work = heterogeneous_run(n_samples=100, n_particles=300)
+    bent = attrition.fit_attrition(strain, work, R_M, KN, 1.0)
+    small = attrition.fit_attrition(strain, work, R_M, KN, 0.001)
+    assert bent.relative_rms_vs_work > attrition.NOT_EXPONENTIAL_RELATIVE_RMS > small.relative_rms_vs_work
+    assert bent.flag == "not_exponential" and small.flag == "ok"
+    assert bent.omega_hat < 0.98 * small.omega_hat  # what the flag warns of: ω̂ biased low
+    exact_strain, exact_work = uniform_run(w_j=2.0e-4)
+    exact = attrition.fit_attrition(exact_strain, exact_work, R_M, KN, 1.0)
+    assert exact.decay_at_end > bent.decay_at_end and exact.flag == "ok"
+
+
+@pytest.mark.parametrize(("xi", "w_j"), [(1e-13, 1e-5), (0.1, 0.0)], ids=NO_DECAY.ids())
+def test_a_decay_lost_in_round_off_or_absent_is_flagged_no_decay(xi, w_j):
+    strain, work = uniform_run(w_j=w_j)
+    fit = attrition.fit_attrition(strain, work, R_M, KN, xi)
+    assert fit.decay_at_end < attrition.NO_DECAY_MIN
+    assert fit.flag == "no_decay"
+    if w_j > 0.0:  # the reported rate is off the exact ξ w/(E ΔΓ) by far more than any other fit
+        assert abs(fit.rate / (xi * w_j / (E_R2 * 0.5)) - 1.0) > 1e-5
+    above = attrition.fit_attrition(strain, np.full_like(work, 1e-5), R_M, KN, 1e-6)
+    assert above.decay_at_end > attrition.NO_DECAY_MIN and above.flag == "ok"  # small but resolved
