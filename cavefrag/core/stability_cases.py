@@ -137,7 +137,7 @@ NOT_A_PSD = PinnedTest(
     "test_p50_p80_and_passing_of_a_stream_that_is_not_a_psd_are_refused",
     (("zero-mass", "unnormalised", "nan-row", "wrong-grid"),),
 )
-ONE_CLASS = PinnedTest(
+ALL_IN_ONE_CLASS = PinnedTest(
     "tests/comminution/test_psd.py",
     "test_p50_and_p80_of_all_mass_in_one_class_lie_inside_that_class",
     (("top", "middle", "pan"),),
@@ -191,7 +191,7 @@ PINNED_TESTS: tuple[PinnedTest, ...] = (
     EMPTY_CLASSES,
     ZERO_MASS,
     NOT_A_PSD,
-    ONE_CLASS,
+    ALL_IN_ONE_CLASS,
     FLAT_MISFIT,
     NEARLY_FLAT_MISFIT,
     HANG_UP,
