@@ -3,16 +3,17 @@ tests and by ``benchmarks/stability_table.py``.
 
 Each failure mode of a method (a timestep past the critical time, an attrition fit without decay, t10 at
 saturation, Hardin compression at extreme stress, a crusher with K1 ≈ K2, PSDs with empty classes, a flat
-back-analysis misfit, a hung-up drawpoint, a sector past the machine's memory) is pinned by a pytest
-test. A :class:`PinnedTest` names that test once: its file, its function and the ids of its parametrize
-axes. The tests take explicit parametrize ids from here (``ids=NO_DECAY.ids()``); ids pytest makes from
-the values themselves (appearance conventions, device names, floats) are listed here as pytest writes
-them. The benchmark builds the node id of each row it reports with :meth:`PinnedTest.node`, which refuses
-an id the test does not have, so no node id is written by hand. ``tests/core/test_stability_cases.py``
-collects the files named here and checks that each test has exactly the nodes this table gives it.
+back-analysis misfit, a hung-up drawpoint, a sector past the machine's memory, LIGGGHTS stopped by a signal)
+is pinned by a pytest test. A :class:`PinnedTest` names that test once: its file, its function and the ids
+of its parametrize axes. The tests take explicit parametrize ids from here (``ids=NO_DECAY.ids()``); ids
+pytest makes from the values themselves (appearance conventions, device names, floats) are listed here as
+pytest writes them. The benchmark builds the node id of each row it reports with :meth:`PinnedTest.node`,
+which refuses an id the test does not have, so no node id is written by hand.
+``tests/core/test_stability_cases.py`` collects the files named here and checks that each test has exactly
+the nodes this table gives it.
 
-Data only: nothing of the package imports this module and it imports nothing of the package, so the
-tests and the benchmarks read it without importing each other (the library never imports the tests).
+Data only: nothing of the package imports this module and it imports nothing of the package, so the tests
+and the benchmarks read it without importing each other (the library never imports the tests).
 """
 
 from __future__ import annotations
@@ -64,6 +65,9 @@ CAVE_TIMESTEP_REFUSED = PinnedTest(
 )
 SHEAR_BLOW_UP = PinnedTest(
     "tests/shear_cell/test_shear_cell_liggghts.py", "test_unrefused_blow_up_fails_with_the_liggghts_error"
+)
+SHEAR_ENERGY_BALANCE = PinnedTest(
+    "tests/shear_cell/test_shear_cell_liggghts.py", "test_an_unstable_timestep_fails_the_energy_balance"
 )
 CAVE_BLOW_UP = PinnedTest(
     "tests/cave/test_stability_cave.py",
@@ -174,10 +178,15 @@ TOO_MANY_SIZE_CLASSES = PinnedTest(
     (("bottom-5e-324", "bottom-1e-296-ratio-1.05", "bottom-1e-08-ratio-1.05"),),
 )
 
+# -- 10. LIGGGHTS stopped by a signal (a cluster's time limit) ---------------------------------------------
+
+STOPPED_BY_SIGNAL = PinnedTest("tests/liggghts/test_runner.py", "test_a_run_stopped_by_sigterm_is_an_error")
+
 PINNED_TESTS: tuple[PinnedTest, ...] = (
     SHEAR_TIMESTEP_REFUSED,
     CAVE_TIMESTEP_REFUSED,
     SHEAR_BLOW_UP,
+    SHEAR_ENERGY_BALANCE,
     CAVE_BLOW_UP,
     TIMESTEP_REFUSED,
     NOT_EXPONENTIAL,
@@ -198,5 +207,6 @@ PINNED_TESTS: tuple[PinnedTest, ...] = (
     ABSURD_SECTOR,
     MEMORY_ESTIMATE,
     TOO_MANY_SIZE_CLASSES,
+    STOPPED_BY_SIGNAL,
 )
 """Every test of the table, in the order of the cases (the guard test checks none is left out)."""
