@@ -1,67 +1,35 @@
-"""Handling-circuit devices and flowsheet runner (cavefrag.comminution.devices and .circuit)."""
+"""The flowsheet (cavefrag.comminution.circuit): devices built from their specs and run in order with
+every intermediate kept, bad specs refused with a clear message, and batches of parameter rows."""
 
 from __future__ import annotations
 
-import warnings
+import copy
+from typing import Any
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
-from hypothesis import strategies as st
 
-from cavefrag.comminution.breakage import OreBreakage
+from cavefrag.comminution import psd
 from cavefrag.comminution.circuit import DEVICE_TYPES, build_device, build_flowsheet, run_flowsheet
-from cavefrag.comminution.devices import Crusher, Grizzly, Screen
+from cavefrag.comminution.devices import Crusher, Screen
 from cavefrag.comminution.drops import OreBin, Stockpile, TransferPoint
-from cavefrag.comminution.psd import passing, rosin_rammler, sieve_series, size_at_passing
-from cavefrag.comminution.t_family import TFamily
-
-TF = TFamily(
-    np.array([10, 20, 30.0]),
-    {
-        2: [35, 59, 76],
-        4: [21, 38, 53],
-        25: [4.8, 9.8, 15],
-        50: [2.7, 5.5, 8.5],
-        75: [2.0, 4.0, 6.2],
-    },
+from cavefrag.comminution.psd import passing
+from tests.comminution.builders import (
+    BATCH_GRID,
+    BATCH_ORE,
+    BATCH_ORE_SK,
+    BATCH_PRIMARY,
+    FEED,
+    GRID,
+    ORE,
+    ROCK_BREAKER,
+    SPECS,
+    assert_psd,
+    assert_rows_conserve_mass,
+    p50,
+    random_feeds,
+    row,
 )
-ORE = OreBreakage(60.0, 0.8, TF)
-GRID = sieve_series(2.0, 1e-4)
-REP = GRID.representative_m
-FEED = rosin_rammler(GRID, 0.4, 1.1)
-
-ROCK_BREAKER = {"type": "crusher", "name": "rock_breaker", "k1_m": 0.3, "k2_m": 0.6, "t10_pct": 10}
-SPECS = [
-    {
-        "type": "grizzly",
-        "name": "grizzly",
-        "d50c_m": 0.8,
-        "alpha": 4.0,
-        "bypass": 0.05,
-        "oversize": [ROCK_BREAKER],
-    },
-    {"type": "crusher", "name": "jaw", "k1_m": 0.15, "k2_m": 0.3, "k3": 2.3, "t10_pct": 15.0},
-    {"type": "transfer", "name": "conveyors", "drop_height_m": 3.0, "count": 4},
-    {"type": "bin", "name": "ore_bin", "drop_height_m": 10.0},
-    {"type": "stockpile", "name": "stockpile", "drop_height_m": 20.0},
-]
-
-
-def jaw(**kw: float | str) -> Crusher:
-    params = {"k1_m": 0.15, "k2_m": 0.3, "k3": 2.3, "t10_pct": 15.0, **kw}
-    return Crusher(name="jaw", ore=ORE, **params)
-
-
-def p50(psd: np.ndarray) -> float:
-    return size_at_passing(GRID, psd, 0.5)
-
-
-def assert_psd(psd: np.ndarray) -> None:
-    assert psd.shape == (GRID.n,)
-    assert np.all(psd >= 0.0)
-    assert abs(psd.sum() - 1.0) <= 1e-12
-
 
 # --- mass conservation ---------------------------------------------------------------------------
 
@@ -80,11 +48,11 @@ def test_flowsheet_keeps_every_intermediate_and_gets_finer() -> None:
     results = run_flowsheet(GRID, FEED, devices)
     assert [name for name, _ in results] == [s["name"] for s in SPECS]
     previous = FEED
-    for _, psd in results:
-        assert_psd(psd)
-        assert np.all(passing(psd) >= passing(previous) - 1e-12)  # breakage only moves mass down
-        assert p50(psd) < p50(previous)
-        previous = psd
+    for _, product in results:
+        assert_psd(product)
+        assert np.all(passing(product) >= passing(previous) - 1e-12)  # breakage only moves mass down
+        assert p50(product) < p50(previous)
+        previous = product
     # the results are the devices applied one after the other
     np.testing.assert_allclose(results[1][1], devices[1].apply(GRID, results[0][1]), atol=1e-15)
 
@@ -106,209 +74,6 @@ def test_run_flowsheet_checks_the_feed() -> None:
     with pytest.raises(ValueError, match="30 classes"):
         run_flowsheet(GRID, FEED[:-1] / FEED[:-1].sum(), ())
     assert run_flowsheet(GRID, FEED, ()) == []
-
-
-# --- screen --------------------------------------------------------------------------------------
-
-
-def test_screen_split_sums_to_feed() -> None:
-    screen = Screen(name="s", d50c_m=0.2, alpha=3.0, bypass=0.1)
-    under, over = screen.split(GRID, FEED)
-    assert np.all(under >= 0.0) and np.all(over >= 0.0)
-    np.testing.assert_allclose(under + over, FEED, rtol=0, atol=1e-15)
-    assert abs(under.sum() + over.sum() - FEED.sum()) <= 1e-12
-    # more oversize for the coarse classes: E is monotone increasing in size
-    ratio = over[FEED > 0] / FEED[FEED > 0]
-    assert np.all(np.diff(ratio) <= 1e-15)  # classes are ordered coarse → fine
-    # with nothing on the oversize the screen just splits and recombines
-    np.testing.assert_allclose(screen.apply(GRID, FEED), FEED, rtol=0, atol=1e-15)
-
-
-@pytest.mark.parametrize("bypass", [0.0, 0.05, 0.3])
-@pytest.mark.parametrize("alpha", [0.5, 4.0, 40.0])
-def test_screen_efficiency_limits(alpha: float, bypass: float) -> None:
-    screen = Screen(name="s", d50c_m=0.5, alpha=alpha, bypass=bypass)
-    fine, cut, coarse = screen.efficiency(np.array([1e-9, 0.5, 5e3]))
-    assert fine == pytest.approx(bypass, abs=1e-8)
-    assert cut == pytest.approx((1.0 + bypass) / 2.0, rel=1e-12)
-    assert coarse == pytest.approx(1.0, abs=1e-12)
-    # Whiten's form, directly
-    x = np.array([0.3, 1.7])
-    whiten = (np.exp(alpha * x) - 1) / (np.exp(alpha * x) + np.exp(alpha) - 2)
-    expected = bypass + (1 - bypass) * whiten
-    np.testing.assert_allclose(screen.efficiency(0.5 * x), expected, rtol=1e-12)
-
-
-def test_screen_with_huge_cut_size_sends_only_bypass_to_oversize() -> None:
-    under, over = Screen(name="s", d50c_m=1e6, alpha=4.0, bypass=0.07).split(GRID, FEED)
-    assert over.sum() == pytest.approx(0.07, rel=1e-6)
-    np.testing.assert_allclose(under, 0.93 * FEED, rtol=1e-6)
-    under, over = Screen(name="s", d50c_m=1e-9, alpha=4.0, bypass=0.07).split(GRID, FEED)
-    assert over.sum() == pytest.approx(1.0, abs=1e-12)
-
-
-def test_screen_efficiency_is_overflow_safe_for_sharp_screens() -> None:
-    screen = Screen(name="s", d50c_m=0.1, alpha=1e4, bypass=0.2)
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")
-        e = screen.efficiency(REP)
-        out = screen.apply(GRID, FEED)
-    assert np.all(np.isfinite(e))
-    np.testing.assert_allclose(e[REP < 0.09], 0.2, atol=1e-15)
-    np.testing.assert_allclose(e[REP > 0.11], 1.0, atol=1e-15)
-    assert_psd(out)
-
-
-def test_grizzly_with_rock_breaker_reduces_oversize() -> None:
-    grizzly = build_device(SPECS[0], ORE)
-    assert Grizzly is Screen and DEVICE_TYPES["grizzly"] is DEVICE_TYPES["screen"]
-    assert [d.name for d in grizzly.oversize] == ["rock_breaker"]
-    out = grizzly.apply(GRID, FEED)
-    assert_psd(out)
-    coarse = REP >= 0.8
-    assert out[coarse].sum() < 0.5 * FEED[coarse].sum()
-    # the breaker (K2 = 0.6 m) leaves nothing ≥ 0.6 m: what is left there is the grizzly undersize
-    under, over = grizzly.split(GRID, FEED)
-    np.testing.assert_allclose(out[REP >= 0.6], under[REP >= 0.6], rtol=0, atol=1e-15)
-    assert over[coarse].sum() > 0.5 * FEED[coarse].sum()
-    # the undersize is untouched: classes gain mass only from the breaker product
-    assert np.all(out >= under - 1e-15)
-    # without the breaker the grizzly changes nothing
-    plain = build_device({**SPECS[0], "oversize": []}, ORE)
-    np.testing.assert_allclose(plain.apply(GRID, FEED), FEED, rtol=0, atol=1e-15)
-
-
-# --- crusher -------------------------------------------------------------------------------------
-
-
-def test_crusher_classification_function() -> None:
-    c = jaw(k3=2.0).classification(np.array([0.1, 0.15, 0.225, 0.3, 0.5]))
-    np.testing.assert_allclose(c, [0.0, 0.0, 1.0 - 0.5**2, 1.0, 1.0], rtol=1e-14)
-
-
-@pytest.mark.parametrize("appearance", ["t1_knot", "no_t1_knot"])
-def test_crusher_passes_feed_below_k1_unchanged(appearance: str) -> None:
-    fine = rosin_rammler(GRID, 0.01, 1.5)
-    fine = np.where(REP <= 0.15, fine, 0.0)
-    fine /= fine.sum()
-    np.testing.assert_allclose(jaw(appearance=appearance).apply(GRID, fine), fine, rtol=0, atol=1e-14)
-
-
-@pytest.mark.parametrize("appearance", ["t1_knot", "no_t1_knot"])
-def test_crusher_product_is_finer_and_nothing_above_k2(appearance: str) -> None:
-    out = jaw(appearance=appearance).apply(GRID, FEED)
-    assert_psd(out)
-    assert out[REP >= 0.3].sum() < 1e-14
-    assert np.all(passing(out) >= passing(FEED) - 1e-12)
-    assert p50(out) < p50(FEED)
-    # classes below K1 only gain mass (breakage products arrive, nothing is taken out)
-    assert np.all(out[REP <= 0.15] >= FEED[REP <= 0.15])
-
-
-def test_crusher_finer_than_the_grid_keeps_the_pan() -> None:
-    # K2 below the pan: every class, the pan included, is selected; the pan's breakage stays in
-    # the pan, so it is discharged rather than recirculated forever
-    out = jaw(k1_m=1e-7, k2_m=1e-6).apply(GRID, FEED)
-    assert_psd(out)
-    assert out[-1] == pytest.approx(1.0, abs=1e-12)
-
-
-def test_harder_crushing_is_finer() -> None:
-    soft, hard = jaw(t10_pct=5.0).apply(GRID, FEED), jaw(t10_pct=40.0).apply(GRID, FEED)
-    tight = jaw(k1_m=0.05, k2_m=0.1).apply(GRID, FEED)
-    assert p50(hard) < p50(soft)
-    assert size_at_passing(GRID, tight, 0.8) < size_at_passing(GRID, soft, 0.8)
-
-
-def test_t1_knot_crusher_is_coarser_at_low_t10() -> None:
-    # with t1 = 100 % at Y less of a broken parent stays in the crushing zone to be selected again
-    knot, continued = jaw(t10_pct=8.0), jaw(t10_pct=8.0, appearance="no_t1_knot")
-    assert knot.appearance == "t1_knot"  # the default for crushers (Appearance())
-    assert p50(knot.apply(GRID, FEED)) > 1.1 * p50(continued.apply(GRID, FEED))
-
-
-# --- drops ---------------------------------------------------------------------------------------
-
-
-@pytest.mark.parametrize("device", [TransferPoint, OreBin, Stockpile])
-def test_zero_drop_returns_feed(device: type) -> None:
-    kwargs = {"count": 3} if device is TransferPoint else {}
-    out = device(name="d", ore=ORE, drop_height_m=0.0, **kwargs).apply(GRID, FEED)
-    np.testing.assert_array_equal(out, FEED)
-    if device is not TransferPoint:
-        np.testing.assert_array_equal(device(name="d", ore=ORE).apply(GRID, FEED), FEED)
-
-
-def test_more_and_higher_drops_are_finer() -> None:
-    def transfer(h: float, n: int) -> float:
-        return p50(TransferPoint(name="t", ore=ORE, drop_height_m=h, count=n).apply(GRID, FEED))
-
-    assert transfer(3.0, 4) < transfer(3.0, 2) < transfer(3.0, 1) < p50(FEED)
-    assert transfer(20.0, 1) < transfer(3.0, 1)
-    # count drops in series = the single drop applied count times
-    once = TransferPoint(name="t", ore=ORE, drop_height_m=3.0)
-    twice = TransferPoint(name="t", ore=ORE, drop_height_m=3.0, count=2)
-    np.testing.assert_allclose(twice.apply(GRID, FEED), once.apply(GRID, once.apply(GRID, FEED)))
-    # a bin with a filling drop breaks exactly like one transfer drop of the same height
-    np.testing.assert_allclose(
-        OreBin(name="b", ore=ORE, drop_height_m=10.0).apply(GRID, FEED),
-        TransferPoint(name="t", ore=ORE, drop_height_m=10.0).apply(GRID, FEED),
-        rtol=0,
-        atol=1e-15,
-    )
-
-
-# --- property test -------------------------------------------------------------------------------
-
-
-psds = st.lists(st.one_of(st.just(0.0), st.floats(0.0, 1.0)), min_size=GRID.n, max_size=GRID.n).filter(
-    lambda v: sum(v) > 1e-3
-)
-sizes = st.floats(1e-6, 3.0)
-screens = st.builds(
-    lambda d, a, b, broken: Screen(
-        name="s",
-        d50c_m=d,
-        alpha=a,
-        bypass=b,
-        oversize=(Crusher(name="rb", ore=ORE, k1_m=d / 2, k2_m=d, t10_pct=20.0),) if broken else (),
-    ),
-    sizes,
-    st.floats(1e-3, 1e4),
-    st.floats(0.0, 0.999),
-    st.booleans(),
-)
-crushers = st.builds(
-    lambda k1, f, k3, t10: Crusher(name="c", ore=ORE, k1_m=k1, k2_m=k1 * f, k3=k3, t10_pct=t10),
-    sizes,
-    st.floats(1.01, 20.0),
-    st.floats(0.1, 10.0),
-    st.floats(0.1, 100.0),
-)
-drops = st.builds(
-    lambda h, n: TransferPoint(name="t", ore=ORE, drop_height_m=h, count=n),
-    st.floats(0.0, 100.0),
-    st.integers(1, 5),
-)
-storage = st.builds(
-    lambda cls, h: cls(name="b", ore=ORE, drop_height_m=h),
-    st.sampled_from([OreBin, Stockpile]),
-    st.floats(0.0, 100.0),
-)
-
-
-@settings(max_examples=150, deadline=None)
-@given(raw=psds, device=st.one_of(screens, crushers, drops, storage))
-def test_random_devices_keep_psds_valid(raw: list[float], device) -> None:
-    feed = np.array(raw) / np.sum(raw)
-    out = device.apply(GRID, feed)
-    assert np.all(np.isfinite(out)) and np.all(out >= 0.0)
-    assert abs(out.sum() - feed.sum()) <= 1e-12
-    assert np.all(passing(out) >= passing(feed) - 1e-12)  # no device coarsens
-    if isinstance(device, Screen):
-        under, over = device.split(GRID, feed)
-        assert np.all(under >= 0.0) and np.all(over >= 0.0)
-        assert abs(under.sum() + over.sum() - feed.sum()) <= 1e-12
 
 
 # --- configuration errors ------------------------------------------------------------------------
@@ -419,3 +184,119 @@ def test_defaults() -> None:
     assert build_device({"type": "bin", "name": "b"}, ORE).drop_height_m == 0.0
     assert build_device({"type": "stockpile", "name": "p"}, ORE).drop_height_m == 0.0
     assert set(DEVICE_TYPES) == {"screen", "grizzly", "crusher", "transfer", "bin", "stockpile"}
+
+
+# --- batches -------------------------------------------------------------------------------------
+
+
+CIRCUIT = [
+    {
+        "type": "grizzly",
+        "name": "grizzly",
+        "d50c_m": 1.0,
+        "alpha": 4.0,
+        "bypass": 0.02,
+        "oversize": [
+            {"type": "crusher", "name": "rock_breaker", "k1_m": 0.6, "k2_m": 1.1, "k3": 2.3, "t10_pct": 5.0}
+        ],
+    },
+    {"type": "bin", "name": "ore_pass", "drop_height_m": 30.0},
+    {"type": "crusher", "name": "gyratory", "k1_m": 0.15, "k2_m": 0.35, "k3": 2.3, "t10_pct": 8.0},
+    {"type": "transfer", "name": "conveyors", "drop_height_m": 3.0, "count": 5},
+    {"type": "stockpile", "name": "stockpile", "drop_height_m": 20.0},
+]
+
+
+def circuit_with(values: dict[str, Any]) -> list[dict]:
+    specs = copy.deepcopy(CIRCUIT)
+    specs[0]["d50c_m"] = values["grizzly_d50c_m"]
+    specs[0]["oversize"][0]["t10_pct"] = values["breaker_t10_pct"]
+    specs[1]["drop_height_m"] = values["ore_pass_m"]
+    specs[2]["k2_m"] = values["gyratory_k2_m"]
+    specs[2]["t10_pct"] = values["gyratory_t10_pct"]
+    specs[3]["drop_height_m"] = values["conveyor_m"]
+    return specs
+
+
+def test_flowsheet_batch_of_parameter_rows_equals_loop() -> None:
+    rng = np.random.default_rng(7)
+    rows = 7
+    values = {
+        "grizzly_d50c_m": rng.uniform(0.7, 1.3, rows),
+        "breaker_t10_pct": rng.uniform(2.0, 10.0, rows),
+        "ore_pass_m": rng.uniform(10.0, 40.0, rows),
+        "gyratory_k2_m": rng.uniform(0.3, 0.45, rows),
+        "gyratory_t10_pct": rng.uniform(4.0, 15.0, rows),
+        "conveyor_m": rng.uniform(1.0, 5.0, rows),
+    }
+    ore = {
+        "a_pct": rng.uniform(45.0, 80.0, rows),
+        "b_t_per_kwh": rng.uniform(0.5, 1.5, rows),
+        "t_family_scale": rng.uniform(0.5, 2.0, rows),
+    }
+    for base in (BATCH_ORE, BATCH_ORE_SK):
+        devices = build_flowsheet(circuit_with(values), base.with_values(**ore))
+        feeds = np.broadcast_to(BATCH_PRIMARY, (rows, BATCH_GRID.n))
+        batch = run_flowsheet(BATCH_GRID, feeds, devices)
+        assert [name for name, _ in batch] == ["grizzly", "ore_pass", "gyratory", "conveyors", "stockpile"]
+        loop = [
+            run_flowsheet(
+                BATCH_GRID,
+                BATCH_PRIMARY,
+                build_flowsheet(circuit_with(row(values, k)), base.with_values(**row(ore, k))),
+            )
+            for k in range(rows)
+        ]
+        previous = feeds
+        for step, (name, products) in enumerate(batch):
+            np.testing.assert_array_equal(products, np.array([run[step][1] for run in loop]), err_msg=name)
+            assert_rows_conserve_mass(products, feeds)
+            assert np.all(psd.passing(products) >= psd.passing(previous) - 1e-12)
+            previous = products
+        # the rows differ: the parameters matter
+        assert np.ptp([psd.size_at_passing(BATCH_GRID, p, 0.8) for p in batch[-1][1]]) > 0.0
+
+
+def test_scalar_flowsheet_on_a_batch_of_feeds_equals_loop() -> None:
+    rng = np.random.default_rng(8)
+    feeds = random_feeds(rng, 5)
+    devices = build_flowsheet(CIRCUIT, BATCH_ORE)
+    batch = run_flowsheet(BATCH_GRID, feeds, devices)
+    for k in range(feeds.shape[0]):
+        for (name, products), (_, single) in zip(
+            batch, run_flowsheet(BATCH_GRID, feeds[k], devices), strict=True
+        ):
+            np.testing.assert_array_equal(products[k], single, err_msg=name)
+    with pytest.raises(ValueError, match="feed must be PSDs with 33 classes"):
+        run_flowsheet(BATCH_GRID, feeds[:, :-1] / feeds[:, :-1].sum(axis=1, keepdims=True), devices)
+
+
+def test_bad_parameter_arrays_in_specs_are_refused_naming_the_key() -> None:
+    spec = {
+        "type": "crusher",
+        "name": "jaw",
+        "k1_m": np.array([0.1, 0.3, 0.2]),
+        "k2_m": np.array([0.2, 0.25, 0.3]),
+        "t10_pct": 10.0,
+    }
+    with pytest.raises(
+        ValueError, match=r"crusher 'jaw': k1_m \(0\.3\) must be smaller than k2_m \(0\.25\) at index 1"
+    ):
+        build_flowsheet([spec], BATCH_ORE)
+    with pytest.raises(ValueError, match=r"crusher 'jaw': t10_pct must be in \(0, 100\], got nan at index 0"):
+        build_flowsheet([{**spec, "k1_m": 0.1, "k2_m": 0.3, "t10_pct": np.array([np.nan, 5.0])}], BATCH_ORE)
+    with pytest.raises(
+        ValueError, match=r"transfer 't': drop_height_m must be finite and ≥ 0, got -3\.0 at index 1"
+    ):
+        build_flowsheet(
+            [{"type": "transfer", "name": "t", "drop_height_m": np.array([1.0, -3.0])}], BATCH_ORE
+        )
+    with pytest.raises(ValueError, match=r"screen 'g': bypass must be in \[0, 1\), got 1\.0 at index 0"):
+        build_flowsheet(
+            [{"type": "grizzly", "name": "g", "d50c_m": 1.0, "alpha": 4.0, "bypass": np.array([1.0])}],
+            BATCH_ORE,
+        )
+    with pytest.raises(ValueError, match=r"transfer 't': count must be an integer ≥ 1"):
+        build_flowsheet(
+            [{"type": "transfer", "name": "t", "drop_height_m": 1.0, "count": np.array([1, 2])}], BATCH_ORE
+        )
