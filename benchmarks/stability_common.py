@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import dataclasses
 import re
+import sys
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -19,6 +20,11 @@ from cavefrag.config import load_config
 
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parent
+# The rows read the tests' table of the cases they pin (tests/stability_cases.py): the repository root
+# goes on the path (the benchmarks run as scripts from their folder). Every rows module imports this
+# module first (third-party block before the first-party one).
+if str(REPO) not in sys.path:
+    sys.path.insert(0, str(REPO))
 CI = REPO / "config" / "ci.yaml"
 GRID = psd.sieve_series(4.0, 1e-4)
 PRIMARY = psd.rosin_rammler(GRID, 0.6, 1.1)

@@ -13,7 +13,7 @@ from cavefrag.comminution.circuit import run_flowsheet
 from cavefrag.comminution.compression import HardinParameters, compression_breakage, largest_size_m
 from cavefrag.comminution.devices import Crusher, Grizzly, Screen
 from cavefrag.comminution.drops import OreBin, TransferPoint
-from cavefrag.core.stability_cases import (
+from tests.stability_cases import (
     ALL_IN_ONE_CLASS,
     CRUSHER_BREAKING_LITTLE,
     CRUSHER_K1_CLOSE_TO_K2,

@@ -13,7 +13,10 @@ from stability_common import CI, Row, outcome, tiny_cave
 
 from cavefrag.cave.runs import HangUpError, run_draw, run_settle
 from cavefrag.config import load_config, validate_config
-from cavefrag.core.stability_cases import (
+from cavefrag.liggghts.timestep import check_timestep
+from cavefrag.shear_cell.runs import run_compaction
+from cavefrag.shear_cell.setup import ShearCellSetup, dem_params
+from tests.stability_cases import (
     CAVE_BLOW_UP,
     CAVE_TIMESTEP_REFUSED,
     HANG_UP,
@@ -21,9 +24,6 @@ from cavefrag.core.stability_cases import (
     SHEAR_TIMESTEP_REFUSED,
     TIMESTEP_REFUSED,
 )
-from cavefrag.liggghts.timestep import check_timestep
-from cavefrag.shear_cell.runs import run_compaction
-from cavefrag.shear_cell.setup import ShearCellSetup, dem_params
 
 # -- 1 ---------------------------------------------------------------------------------------------
 

@@ -17,7 +17,9 @@ from cavefrag.cave.setup import CaveSetup
 from cavefrag.comminution import psd
 from cavefrag.comminution.checks import size_class_count
 from cavefrag.config import load_config, validate_config
-from cavefrag.core.stability_cases import (
+from cavefrag.hybrid.backanalysis import fit_xi, predicted_passing_at, synthetic_measured
+from cavefrag.shear_cell import attrition
+from tests.stability_cases import (
     ABSURD_SECTOR,
     FLAT_MISFIT,
     MEMORY_ESTIMATE,
@@ -26,8 +28,6 @@ from cavefrag.core.stability_cases import (
     NOT_EXPONENTIAL,
     TOO_MANY_SIZE_CLASSES,
 )
-from cavefrag.hybrid.backanalysis import fit_xi, predicted_passing_at, synthetic_measured
-from cavefrag.shear_cell import attrition
 
 # -- 2 ---------------------------------------------------------------------------------------------
 

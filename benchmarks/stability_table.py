@@ -11,8 +11,8 @@ outcome does not match its expectation.
 
 The rows are built in ``stability_rows_dem.py`` (1, 8: LIGGGHTS), ``stability_rows_fits.py`` (2, 7, 9) and
 ``stability_rows_comminution.py`` (3–6), on the helpers of ``stability_common.py``. Each row's node id
-comes from the table of the tests that pin the cases, ``cavefrag/core/stability_cases.py``, which the
-tests take their parametrize ids from (``tests/core/test_stability_cases.py`` checks it against pytest's
+comes from the table of the tests that pin the cases, ``tests/stability_cases.py``, which the
+tests take their parametrize ids from (``tests/test_stability_cases.py`` checks it against pytest's
 collection).
 """
 

@@ -6,7 +6,7 @@
   Shi–Kojovic size effect, random feeds, one row of a batch of parameters and the loop over rows. A batch
   result must be, bit for bit, the loop over its rows with each row's scalar parameters: an uncertainty
   study pushes S sampled parameter sets through in one call and must get what S runs would give.
-* The stability cases (docs/design.md §10, ``cavefrag/core/stability_cases.py``): a 4 m grid, its
+* The stability cases (docs/design.md §10, ``tests/stability_cases.py``): a 4 m grid, its
   primary PSD and ore, :func:`strict` (no warning passes silently) and :func:`assert_finite_psd`.
 """
 

@@ -8,7 +8,6 @@ import pytest
 from cavefrag.comminution import psd
 from cavefrag.comminution.appearance import APPEARANCE_CONVENTIONS, appearance_matrix, break_psd
 from cavefrag.comminution.breakage import OreBreakage, impact_breakage
-from cavefrag.core.stability_cases import IMPACT_EXTREMES
 from tests.comminution.builders import (
     BATCH_GRID,
     BATCH_ORE,
@@ -24,6 +23,7 @@ from tests.comminution.builders import (
     strict,
 )
 from tests.conftest import example_t_family
+from tests.stability_cases import IMPACT_EXTREMES
 
 
 def test_default_convention_of_the_low_level_functions_is_no_t1_knot(grid, t_family, primary, ore):

@@ -17,7 +17,6 @@ from cavefrag.comminution.circuit import DEVICE_TYPES, build_device, run_flowshe
 from cavefrag.comminution.devices import Crusher, Grizzly, Screen
 from cavefrag.comminution.drops import OreBin, Stockpile, TransferPoint
 from cavefrag.comminution.psd import passing, rosin_rammler, size_at_passing
-from cavefrag.core.stability_cases import CRUSHER_K1_CLOSE_TO_K2, CRUSHER_K1_NOT_BELOW_K2
 from tests.comminution.builders import (
     BATCH_GRID,
     BATCH_ORE,
@@ -41,6 +40,7 @@ from tests.comminution.builders import (
     row,
     strict,
 )
+from tests.stability_cases import CRUSHER_K1_CLOSE_TO_K2, CRUSHER_K1_NOT_BELOW_K2
 
 
 def jaw(**kw: float | str) -> Crusher:

@@ -8,8 +8,8 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from cavefrag.comminution import psd
-from cavefrag.core.stability_cases import NOT_A_PSD
 from tests.comminution.builders import ONE_CLASS, STABILITY_GRID, STABILITY_PRIMARY
+from tests.stability_cases import NOT_A_PSD
 
 
 def test_sqrt2_series_spacing_and_bounds():

@@ -18,7 +18,6 @@ import yaml
 from cavefrag import config as cfgmod
 from cavefrag.comminution.checks import size_class_count
 from cavefrag.config import ConfigError, load_config, validate_config
-from cavefrag.core.stability_cases import TOO_MANY_SIZE_CLASSES
 from cavefrag.core.stages import CAVE_STAGES, RESERVED_STAGES
 from tests.config_cases import (
     BASE,
@@ -29,6 +28,7 @@ from tests.config_cases import (
     number_keys,
     rejected,
 )
+from tests.stability_cases import TOO_MANY_SIZE_CLASSES
 
 
 @pytest.fixture(scope="module")

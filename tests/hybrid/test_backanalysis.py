@@ -11,10 +11,10 @@ from scipy import stats
 
 from cavefrag.comminution import psd
 from cavefrag.comminution.compression import HardinParameters
-from cavefrag.core.stability_cases import FLAT_MISFIT, NEARLY_FLAT_MISFIT
 from cavefrag.hybrid.backanalysis import fit_xi, misfit_function, predicted_passing_at, synthetic_measured
 from cavefrag.hybrid.measured import MeasuredPSD
 from cavefrag.hybrid.products import CaveMaterial, ElementLoading, cave_products
+from tests.stability_cases import FLAT_MISFIT, NEARLY_FLAT_MISFIT
 
 GRID = psd.sieve_series(3.0, 0.005).upper_m  # descending prediction sieves
 SIZES = np.geomspace(1.6, 0.02, 12)  # measured sieves, mostly between grid sieves

@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import pytest
 
-from cavefrag.core.stability_cases import TIMESTEP_REFUSED
 from cavefrag.liggghts.timestep import check_timestep
+from tests.stability_cases import TIMESTEP_REFUSED
 
 
 @pytest.mark.parametrize(

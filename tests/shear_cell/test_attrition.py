@@ -8,9 +8,9 @@ import math
 import numpy as np
 import pytest
 
-from cavefrag.core.stability_cases import NO_DECAY
 from cavefrag.shear_cell import attrition, exponential_fit, lab
 from tests.shear_cell.slip_runs import E_R2, KN, R_M, heterogeneous_run, uniform_run
+from tests.stability_cases import NO_DECAY
 
 ALPHA_B_PAPER = 0.04650 * 0.03245  # per unit strain, reconstructed from the paper's §3.3 figures
 

@@ -9,11 +9,11 @@ of its parametrize axes. The tests take explicit parametrize ids from here (``id
 pytest makes from the values themselves (appearance conventions, device names, floats) are listed here as
 pytest writes them. The benchmark builds the node id of each row it reports with :meth:`PinnedTest.node`,
 which refuses an id the test does not have, so no node id is written by hand.
-``tests/core/test_stability_cases.py`` collects the files named here and checks that each test has exactly
+``tests/test_stability_cases.py`` collects the files named here and checks that each test has exactly
 the nodes this table gives it.
 
-Data only: nothing of the package imports this module and it imports nothing of the package, so the tests
-and the benchmarks read it without importing each other (the library never imports the tests).
+Data only, with the tests (the library holds no test names): it imports nothing of the package; the
+benchmark's rows put the repository root on their path to read it (``benchmarks/stability_common.py``).
 """
 
 from __future__ import annotations

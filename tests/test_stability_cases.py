@@ -1,4 +1,4 @@
-"""The table of the tests that pin the stability cases (cavefrag.core.stability_cases) matches the tests.
+"""The table of the tests that pin the stability cases (tests.stability_cases) matches the tests.
 
 Its files are collected by pytest in a subprocess (``--collect-only``: nothing runs, no LIGGGHTS), and each
 test must have exactly the node ids the table gives it, so a renamed test, a new parametrize id or a
@@ -15,10 +15,10 @@ from pathlib import Path
 
 import pytest
 
-from cavefrag.core import stability_cases
-from cavefrag.core.stability_cases import NO_DECAY, PINNED_TESTS, TIMESTEP_REFUSED, PinnedTest
+from tests import stability_cases
+from tests.stability_cases import NO_DECAY, PINNED_TESTS, TIMESTEP_REFUSED, PinnedTest
 
-REPO = Path(__file__).resolve().parents[2]
+REPO = Path(__file__).resolve().parents[1]
 
 
 @pytest.fixture(scope="module")
