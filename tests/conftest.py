@@ -1,9 +1,9 @@
-"""Shared fixtures (a sieve grid, an ore with a JK t-family, a primary PSD) and the marker guard."""
+"""Shared fixtures (a sieve grid, an ore with a JK t-family, a primary PSD) and the marker guard (its
+programs and their markers in ``tests/program_markers.py``)."""
 
 from __future__ import annotations
 
 import subprocess
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -13,19 +13,8 @@ from cavefrag.comminution.breakage import OreBreakage
 from cavefrag.comminution.compression import HardinParameters
 from cavefrag.comminution.t_family import TFamily
 from cavefrag.hybrid.products import CaveMaterial
-
-
-def example_t_family() -> TFamily:
-    return TFamily(
-        np.array([10.0, 20.0, 30.0, 40.0, 50.0]),
-        {
-            2: np.array([35.0, 59.0, 76.0, 87.0, 94.0]),
-            4: np.array([21.0, 38.0, 53.0, 66.0, 77.0]),
-            25: np.array([4.8, 9.8, 15.0, 20.5, 26.0]),
-            50: np.array([2.7, 5.5, 8.5, 11.8, 15.2]),
-            75: np.array([2.0, 4.0, 6.2, 8.6, 11.0]),
-        },
-    )
+from tests.program_markers import PROGRAM_MARKERS, UnmarkedProgramError, program_of
+from tests.t_family_table import example_t_family
 
 
 @pytest.fixture
@@ -59,13 +48,7 @@ def cave_material(ore: OreBreakage) -> CaveMaterial:
 
 # -- every test that starts LIGGGHTS or Snakemake carries its marker ------------------------------------
 
-PROGRAM_MARKERS = {"liggghts": "liggghts", "mpirun": "liggghts", "srun": "liggghts", "snakemake": "workflow"}
-"""A program a test may start only under the marker that ``make test-fast`` leaves out."""
 _RUNNING: list[pytest.Item] = []
-
-
-class UnmarkedProgramError(RuntimeError):
-    """A test without the marker its program needs started that program."""
 
 
 @pytest.hookimpl(hookwrapper=True)
@@ -73,23 +56,6 @@ def pytest_runtest_protocol(item: pytest.Item, nextitem: pytest.Item | None):
     _RUNNING.append(item)  # module fixtures set up during this item count as this item's
     yield
     _RUNNING.pop()
-
-
-WRAPPERS = frozenset({"stdbuf", "env", "nice", "timeout", "time"})
-"""Programs that start another one named later on their command line (``stdbuf -oL liggghts …``)."""
-
-
-def program_of(args: object) -> str:
-    """The program a Popen argument list starts, past wrappers (:data:`WRAPPERS`, their options and
-    ``NAME=value`` words and a timeout's duration); ``python -m snakemake`` counts as snakemake."""
-    words = args.split() if isinstance(args, str) else [str(a) for a in args]  # type: ignore[union-attr]
-    while words and Path(words[0]).name in WRAPPERS:
-        words = words[1:]
-        while words and (words[0].startswith("-") or "=" in words[0] or words[0][:1].isdigit()):
-            words = words[1:]
-    if len(words) >= 3 and words[1] == "-m":
-        return words[2]
-    return Path(words[0]).name if words else ""
 
 
 @pytest.fixture(autouse=True, scope="session")

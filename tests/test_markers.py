@@ -7,7 +7,7 @@ import sys
 
 import pytest
 
-from tests.conftest import UnmarkedProgramError, program_of
+from tests.program_markers import UnmarkedProgramError, program_of
 
 
 def test_program_of_an_argument_list() -> None:

@@ -10,7 +10,7 @@ import pytest
 from cavefrag.config import load_config
 from cavefrag.studies.settings import study_settings
 from cavefrag.studies.speed_accuracy import COST_TIE
-from tests.test_workflow import CI, planned_jobs, repo_copy, snakemake, write_overlay
+from tests.workflow_runs import CI, planned_jobs, repo_copy, snakemake, write_overlay
 
 pytestmark = pytest.mark.workflow
 DEM_STUDY_RULES = {"study_shear_compact", "study_shear_run", "study_cave_settle", "study_cave_draw"}

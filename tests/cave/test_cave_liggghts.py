@@ -15,35 +15,19 @@ import pytest
 from cavefrag.cave.draw_log import DrawLog, read_draw_log, write_draw_log
 from cavefrag.cave.elements import build_histories, frame_sample, inertial_numbers, measured_solid_fraction
 from cavefrag.cave.history_file import iter_samples
-from cavefrag.cave.keys import draw_params, settle_params
 from cavefrag.cave.kinematics import deformation_gradients, shear_strain_increment
 from cavefrag.cave.runs import run_draw, run_settle
-from cavefrag.cave.setup import CaveSetup
 from cavefrag.cave.stress import element_stress_pa
 from cavefrag.cave.zones import ZoneThresholds
 from cavefrag.comminution import psd
-from cavefrag.config import load_config
 from cavefrag.core.constants import STANDARD_GRAVITY_M_S2
 from cavefrag.hybrid.backanalysis import fit_xi, synthetic_measured
 from cavefrag.hybrid.prediction import DrawnSector
 from cavefrag.hybrid.products import CaveMaterial, cave_products, specific_energies
 from cavefrag.hybrid.windows import element_loading
+from tests.cave.tiny_sector import setup_of, tiny_config
 
 pytestmark = pytest.mark.liggghts
-REPO = Path(__file__).resolve().parents[2]
-
-
-def tiny_config(boundary: str = "periodic") -> dict:
-    cfg = load_config(REPO / "config" / "ci.yaml")
-    cfg["cave"]["sector"].update(drawpoints_x=1, drawpoints_y=1, column_height_m=40.0, boundary=boundary)
-    cfg["cave"]["dem"].update(settle_s=20.0)
-    cfg["cave"]["draw"]["warm_up_columns"] = 0.0  # these tests check the draw itself, not a mature cave
-    cfg["mine"]["report_months"] = [0.5, 1.0]
-    return cfg
-
-
-def setup_of(cfg: dict) -> CaveSetup:
-    return CaveSetup.from_config(settle_params(cfg), draw_params(cfg))
 
 
 @pytest.fixture(scope="module")

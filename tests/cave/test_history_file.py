@@ -11,7 +11,7 @@ import pytest
 from cavefrag.cave.history_file import ELEMENT_FIELDS, iter_samples, read_element_table
 from cavefrag.cave.keys import HISTORY_FIELDS
 from cavefrag.liggghts.history import FORMAT_VERSION, read_history, units_of
-from tests.cave.test_histories import D_GAMMA, PHI, PRESSURES, accumulate, shuffled_samples
+from tests.cave.sheared_samples import D_GAMMA, PHI, PRESSURES, accumulate, shuffled_samples
 
 
 def test_file_units_attrs_and_lazy_samples(tmp_path):

@@ -15,28 +15,7 @@ from cavefrag.cave.kinematics import (
     shear_strain_increment,
     volumetric_strain_increment,
 )
-
-SPACING = 2.0
-CAVE = (True, True, False)  # periodic x, y; fixed z
-BOUNDED = (False, False, False)
-
-
-def packing(nx=16, ny=16, nz=8, seed=0):
-    """Jittered cubic lattice (~2000 elements) in a box whose lattice is shifted across the x, y seams."""
-    rng = np.random.default_rng(seed)
-    grid = np.indices((nx, ny, nz)).reshape(3, -1).T
-    x = (grid + 0.5 + rng.uniform(-0.25, 0.25, grid.shape)) * SPACING
-    lo, hi = np.zeros(3), np.array([nx, ny, nz]) * SPACING
-    x[:, :2] = np.mod(x[:, :2] + rng.uniform(0.0, SPACING * nx, 2), hi[:2])  # no lattice plane on the seam
-    return x, lo, hi
-
-
-def deform(x0, grad, centre, lo, hi, periodic, translation=(0.0, 0.0, 0.0)):
-    """x1 = x0 + (L − I)(x0 − c) + t, wrapped back into the box along periodic axes as LIGGGHTS does."""
-    x1 = x0 + (x0 - centre) @ (grad - np.eye(3)).T + np.asarray(translation)
-    flags = np.array(periodic)
-    wrapped = lo + np.mod(x1 - lo, hi - lo)
-    return np.where(flags, wrapped, x1)
+from tests.cave.affine_packings import BOUNDED, CAVE, SPACING, deform, packing, simple_shear
 
 
 def seam_elements(x0, lo, hi, periodic, k=12):
@@ -49,12 +28,6 @@ def seam_elements(x0, lo, hi, periodic, k=12):
 
 ROUND_OFF = 1e-7
 """Γ = √(tr C̄ − 3) of a rotation or an isotropic stretch: the square root of a round-off of ~1e-16."""
-
-
-def simple_shear(gamma, i=0, j=2):
-    grad = np.eye(3)
-    grad[i, j] = gamma
-    return grad
 
 
 def rotation_z(deg):

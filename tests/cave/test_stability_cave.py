@@ -1,5 +1,5 @@
 """Stability of the cave DEM where it fails (issue 8 item 3): real LIGGGHTS on the tiny sector of
-``test_cave_liggghts`` (one drawpoint, 40 m of column), seconds each.
+``tests/cave/tiny_sector.py`` (one drawpoint, 40 m of column), seconds each.
 
 * a timestep far past the critical time, forced past :meth:`CaveSetup.check`, blows up and the run
   fails with LIGGGHTS's ERROR line; nothing is left that looks like a settled sector;
@@ -17,7 +17,7 @@ import pytest
 from cavefrag.cave.runs import HangUpError, run_draw, run_settle
 from cavefrag.cave.setup import CaveSetup
 from cavefrag.liggghts.runner import LiggghtsError
-from tests.cave.test_cave_liggghts import setup_of, tiny_config
+from tests.cave.tiny_sector import setup_of, tiny_config
 
 pytestmark = pytest.mark.liggghts
 SHORT_DRAW = {"draw_months": 0.01, "event_steps": 50, "energy_every_steps": 50}

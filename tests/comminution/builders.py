@@ -22,7 +22,7 @@ import numpy as np
 from cavefrag.comminution import psd
 from cavefrag.comminution.breakage import OreBreakage
 from cavefrag.comminution.t_family import TFamily
-from tests.conftest import example_t_family
+from tests.t_family_table import example_t_family
 
 # -- a small circuit --------------------------------------------------------------------------------
 

@@ -11,7 +11,7 @@ from cavefrag.comminution import psd
 from cavefrag.comminution.appearance import APPEARANCE_CONVENTIONS, appearance_matrix, break_psd
 from cavefrag.comminution.t_family import TFamily
 from tests.comminution.builders import BATCH_GRID, BATCH_T_FAMILY
-from tests.conftest import example_t_family
+from tests.t_family_table import example_t_family
 
 
 @pytest.mark.parametrize("convention", APPEARANCE_CONVENTIONS)

@@ -22,8 +22,8 @@ from tests.comminution.builders import (
     row,
     strict,
 )
-from tests.conftest import example_t_family
 from tests.stability_cases import IMPACT_EXTREMES
+from tests.t_family_table import example_t_family
 
 
 def test_default_convention_of_the_low_level_functions_is_no_t1_knot(grid, t_family, primary, ore):

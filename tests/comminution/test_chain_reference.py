@@ -22,7 +22,7 @@ from cavefrag.comminution.breakage import OreBreakage
 from cavefrag.comminution.compression import HARDIN_MIN_SIZE_M, LARGEST_SIZE_PASSING, HardinParameters
 from cavefrag.comminution.energy import J_PER_KG_PER_KWH_PER_T
 from cavefrag.hybrid.products import CaveMaterial, ElementLoading, cave_products, specific_energies
-from tests.conftest import example_t_family
+from tests.t_family_table import example_t_family
 
 KNOT_N = np.array([1.0, 2.0, 4.0, 10.0, 25.0, 50.0, 75.0])
 TOLERANCE = 1e-12

@@ -15,7 +15,7 @@ from cavefrag.comminution.appearance import (
 from cavefrag.comminution.breakage import OreBreakage, impact_breakage
 from cavefrag.comminution.t_family import TFamily
 from tests.comminution.builders import BATCH_GRID, BATCH_ORE, BATCH_ORE_SK, BATCH_PRIMARY, BATCH_T_FAMILY
-from tests.conftest import example_t_family
+from tests.t_family_table import example_t_family
 
 
 def test_t_family_passes_through_table_and_origin(t_family):

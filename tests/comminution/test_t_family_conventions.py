@@ -24,7 +24,7 @@ from cavefrag.comminution.energy import impact_specific_energy
 from cavefrag.comminution.t_family import TFamily
 from cavefrag.config import ConfigError, load_config, validate_config
 from cavefrag.hybrid.products import CaveMaterial, cave_products, nominal_loading, specific_energies
-from tests.conftest import example_t_family
+from tests.t_family_table import example_t_family
 
 KNOT_N = (2, 4, 10, 25, 50, 75)
 TF = example_t_family()
