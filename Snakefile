@@ -13,6 +13,7 @@ report: "workflow/report/workflow.rst"
 
 
 include: "workflow/rules/common.smk"
+include: "workflow/rules/paths.smk"
 include: "workflow/rules/comminution.smk"
 include: "workflow/rules/cave.smk"
 include: "workflow/rules/shear_cell.smk"
@@ -22,6 +23,6 @@ include: "workflow/rules/uncertainty.smk"
 
 
 rule all:
+    default_target: True
     input:
         all_outputs(),
-    default_target: True

@@ -34,12 +34,21 @@ SLURM_PROFILE = REPO / "profiles" / "slurm" / "config.yaml"
 
 
 def rule_bodies() -> dict[str, str]:
-    """Every rule of workflow/rules/*.smk: name -> the text of its body."""
-    bodies = {}
+    """Every rule of workflow/rules/*.smk: name -> the text of its body; a rule made by
+    `use rule <parent> as <name> with:` has its parent's body followed by what it overrides."""
+    bodies, derived = {}, []
+    head = r"^\s*(?:rule (\w+)|use rule (\w+) as (\w+) with):\n"
     for smk in sorted(RULES.glob("*.smk")):
         text = smk.read_text()
-        for rule, body in re.findall(r"^\s*rule (\w+):\n(.*?)(?=^\s*rule \w+:|\Z)", text, re.M | re.S):
-            bodies[rule] = body
+        for rule, parent, name, body in re.findall(
+            rf"{head}(.*?)(?=^\s*(?:use )?rule \w+|\Z)", text, re.M | re.S
+        ):
+            if rule:
+                bodies[rule] = body
+            else:
+                derived.append((parent, name, body))
+    for parent, name, body in derived:
+        bodies[name] = bodies[parent] + body
     return bodies
 
 

@@ -3,93 +3,101 @@
 # stages per window.
 
 
+# The DEM stages, one rule each, keyed by the hashes in their paths: this mine's runs under
+# results/cave/; the speed-against-accuracy study reuses each rule for its settings under its own root
+# with its own params (`use rule ... as study_...`, workflow/rules/studies.smk).
+
+
+rule cave_settle:
+    output:
+        restart=f"{SETTLE_DIR}/settled.restart",
+        summary=f"{SETTLE_DIR}/settle.json",
+    log:
+        f"{settle_dir(CAVE_LOGS_ROOT, SETTLE_HASH)}/settle.log",
+    benchmark:
+        f"{CAVE_ROOT}/benchmarks/settle_{SETTLE_HASH}.tsv"
+    priority: CAVE_DEM_PRIORITY
+    conda:
+        "../envs/cavefrag.yaml"
+    threads: LIGGGHTS_RANKS["cave"]
+    resources:
+        **mpi_resources("cave"),
+    params:
+        settle=CAVE_SETTLE,
+        config_hash=SETTLE_HASH,
+    script:
+        "../scripts/cave_settle.py"
+
+
+rule cave_draw:
+    input:
+        restart=f"{SETTLE_DIR}/settled.restart",
+        settle=f"{SETTLE_DIR}/settle.json",
+    output:
+        summary=f"{DRAW_DIR}/draw.json",
+        frames=temp(directory(f"{DRAW_DIR}/frames")),  # deleted once the histories exist
+        drawn=directory(f"{DRAW_DIR}/drawn"),
+    log:
+        f"{settle_dir(CAVE_LOGS_ROOT, SETTLE_HASH)}/draw_{DRAW_HASH}.log",
+    benchmark:
+        f"{CAVE_ROOT}/benchmarks/draw_{DRAW_HASH}.tsv"
+    priority: CAVE_DEM_PRIORITY
+    conda:
+        "../envs/cavefrag.yaml"
+    threads: LIGGGHTS_RANKS["cave"]
+    resources:
+        **mpi_resources("cave"),
+    params:
+        settle=CAVE_SETTLE,
+        draw=CAVE_KEYS.draw,
+        config_hash=DRAW_HASH,
+    script:
+        "../scripts/cave_draw.py"
+
+
+rule cave_histories:
+    input:
+        draw=f"{DRAW_DIR}/draw.json",
+        frames=f"{DRAW_DIR}/frames",
+        drawn=f"{DRAW_DIR}/drawn",
+    output:
+        histories=f"{HISTORIES_DIR}/histories.h5",
+        draw_log=f"{HISTORIES_DIR}/draw_log.csv",
+        summary=f"{HISTORIES_DIR}/histories.json",
+    log:
+        f"{settle_dir(CAVE_LOGS_ROOT, SETTLE_HASH)}/histories_{HISTORIES_HASH}.log",
+    benchmark:
+        f"{CAVE_ROOT}/benchmarks/histories_{HISTORIES_HASH}.tsv"
+    conda:
+        "../envs/cavefrag.yaml"
+    threads: 1
+    params:
+        settle=CAVE_SETTLE,
+        draw=CAVE_KEYS.draw,
+        zones=CAVE_KEYS.zones,
+        config_hash=HISTORIES_HASH,
+    script:
+        "../scripts/cave_histories.py"
+
+
 if DEM_CAVE:
-
-    rule cave_settle:
-        output:
-            restart=f"{SETTLE_DIR}/settled.restart",
-            summary=f"{SETTLE_DIR}/settle.json",
-        params:
-            settle=CAVE_SETTLE,
-            config_hash=SETTLE_HASH,
-        log:
-            f"{CAVE_LOGS}/settle.log",
-        benchmark:
-            f"results/cave/benchmarks/settle_{SETTLE_HASH}.tsv"
-        priority: CAVE_DEM_PRIORITY
-        threads: LIGGGHTS_RANKS["cave"]
-        resources:
-            **mpi_resources("cave"),
-        conda:
-            "../envs/cavefrag.yaml"
-        script:
-            "../scripts/cave_settle.py"
-
-    rule cave_draw:
-        input:
-            restart=f"{SETTLE_DIR}/settled.restart",
-            settle=f"{SETTLE_DIR}/settle.json",
-        output:
-            summary=f"{DRAW_DIR}/draw.json",
-            frames=temp(directory(f"{DRAW_DIR}/frames")),  # deleted once the histories exist
-            drawn=directory(f"{DRAW_DIR}/drawn"),
-        params:
-            settle=CAVE_SETTLE,
-            draw=CAVE_DRAW,
-            config_hash=DRAW_HASH,
-        log:
-            f"{CAVE_LOGS}/draw_{DRAW_HASH}.log",
-        benchmark:
-            f"results/cave/benchmarks/draw_{DRAW_HASH}.tsv"
-        priority: CAVE_DEM_PRIORITY
-        threads: LIGGGHTS_RANKS["cave"]
-        resources:
-            **mpi_resources("cave"),
-        conda:
-            "../envs/cavefrag.yaml"
-        script:
-            "../scripts/cave_draw.py"
-
-    rule cave_histories:
-        input:
-            draw=f"{DRAW_DIR}/draw.json",
-            frames=f"{DRAW_DIR}/frames",
-            drawn=f"{DRAW_DIR}/drawn",
-        output:
-            histories=f"{HISTORIES_DIR}/histories.h5",
-            draw_log=f"{HISTORIES_DIR}/draw_log.csv",
-            summary=f"{HISTORIES_DIR}/histories.json",
-        params:
-            settle=CAVE_SETTLE,
-            draw=CAVE_DRAW,
-            zones=CAVE_ZONES,
-            config_hash=HISTORIES_HASH,
-        log:
-            f"{CAVE_LOGS}/histories_{HISTORIES_HASH}.log",
-        benchmark:
-            f"results/cave/benchmarks/histories_{HISTORIES_HASH}.tsv"
-        threads: 1
-        conda:
-            "../envs/cavefrag.yaml"
-        script:
-            "../scripts/cave_histories.py"
 
     rule cave_imz:
         output:
             calibration=f"{IMZ_DIR}/calibration.json",
-        params:
-            isolated=ISOLATED,
-            config_hash=IMZ_HASH,
         log:
-            f"logs/cave/imz_{IMZ_HASH}/imz.log",
+            f"{CAVE_LOGS_ROOT}/imz_{IMZ_HASH}/imz.log",
         benchmark:
-            f"results/cave/benchmarks/imz_{IMZ_HASH}.tsv"
+            f"{CAVE_ROOT}/benchmarks/imz_{IMZ_HASH}.tsv"
         priority: CAVE_DEM_PRIORITY
+        conda:
+            "../envs/cavefrag.yaml"
         threads: LIGGGHTS_RANKS["cave"]
         resources:
             **mpi_resources("cave"),
-        conda:
-            "../envs/cavefrag.yaml"
+        params:
+            isolated=ISOLATED,
+            config_hash=IMZ_HASH,
         script:
             "../scripts/cave_imz.py"
 
@@ -106,17 +114,17 @@ if DEM_CAVE:
                 caption="../report/imz_width.rst",
                 category="Cave",
             ),
-        params:
-            settle=CAVE_SETTLE,
-            hardin=config["ore"]["hardin"],
-            bulk_porosity=config["mine"]["bulk_porosity"],
         log:
             f"{LOGS}/cave_resolution.log",
         benchmark:
             f"{RESULTS}/benchmarks/cave_resolution.tsv"
-        threads: 1
         conda:
             "../envs/cavefrag.yaml"
+        threads: 1
+        params:
+            settle=CAVE_SETTLE,
+            hardin=config["ore"]["hardin"],
+            bulk_porosity=config["mine"]["bulk_porosity"],
         script:
             "../scripts/cave_resolution.py"
 
@@ -132,15 +140,15 @@ if DEM_CAVE:
             batches=f"{RESULTS}/cave/batch_drawpoint_psds.csv",
             elements=f"{RESULTS}/cave/drawn_elements.csv",
             energies=f"{RESULTS}/cave_energies.json",
-        params:
-            **HYBRID_PARAMS,
         log:
             f"{LOGS}/cave_hybrid.log",
         benchmark:
             f"{RESULTS}/benchmarks/cave_hybrid.tsv"
-        threads: 1
         conda:
             "../envs/cavefrag.yaml"
+        threads: 1
+        params:
+            **HYBRID_PARAMS,
         script:
             "../scripts/cave_hybrid.py"
 
@@ -151,17 +159,17 @@ if DEM_CAVE:
             primary=psd_csv(PRIMARY_STAGE),
         output:
             **{w: f"{RESULTS}/measured/synthetic_drawpoint_{w}.csv" for w in WINDOWS},
-        params:
-            **HYBRID_PARAMS,
-            primary_psd=config["primary_psd"],
-            synthetic=SYNTHETIC,
         log:
             f"{LOGS}/synthetic_measured.log",
         benchmark:
             f"{RESULTS}/benchmarks/synthetic_measured.tsv"
-        threads: 1
         conda:
             "../envs/cavefrag.yaml"
+        threads: 1
+        params:
+            **HYBRID_PARAMS,
+            primary_psd=config["primary_psd"],
+            synthetic=SYNTHETIC,
         script:
             "../scripts/synthetic_measured.py"
 
@@ -179,6 +187,13 @@ if DEM_CAVE:
                 caption="../report/xi_backanalysis.rst",
                 category="Cave",
             ),
+        log:
+            f"{LOGS}/xi_backanalysis.log",
+        benchmark:
+            f"{RESULTS}/benchmarks/xi_backanalysis.tsv"
+        conda:
+            "../envs/cavefrag.yaml"
+        threads: 1
         params:
             **BACKANALYSIS_PARAMS,
             windows=WINDOWS,
@@ -186,13 +201,6 @@ if DEM_CAVE:
             bounds=MEASURED["xi_bounds"],
             fit_with=fit_with_keys(config),
             synthetic=SYNTHETIC,
-        log:
-            f"{LOGS}/xi_backanalysis.log",
-        benchmark:
-            f"{RESULTS}/benchmarks/xi_backanalysis.tsv"
-        threads: 1
-        conda:
-            "../envs/cavefrag.yaml"
         script:
             "../scripts/xi_backanalysis.py"
 
@@ -216,16 +224,16 @@ if DEM_CAVE:
                 category="Cave",
             ),
             vtu=f"{RESULTS}/vtu/elements_end_of_draw.vtu",
-        params:
-            geometry=CaveSetup.from_config(CAVE_SETTLE).section_geometry(),
-            description=config["mine"].get("description", MINE),
         log:
             f"{LOGS}/cave_sections.log",
         benchmark:
             f"{RESULTS}/benchmarks/cave_sections.tsv"
-        threads: 1
         conda:
             "../envs/cavefrag.yaml"
+        threads: 1
+        params:
+            geometry=CaveSetup.from_config(CAVE_SETTLE).section_geometry(),
+            description=config["mine"].get("description", MINE),
         script:
             "../scripts/cave_sections.py"
 
@@ -237,16 +245,16 @@ else:
         output:
             **hybrid_outputs(),
             energies=f"{RESULTS}/cave_energies.json",
-        params:
-            **HYBRID_PARAMS,
-            windows=WINDOWS,
         log:
             f"{LOGS}/cave_nominal.log",
         benchmark:
             f"{RESULTS}/benchmarks/cave_nominal.tsv"
-        threads: 1
         conda:
             "../envs/cavefrag.yaml"
+        threads: 1
+        params:
+            **NOMINAL_PARAMS,
+            windows=WINDOWS,
         script:
             "../scripts/cave_nominal.py"
 
@@ -264,17 +272,17 @@ rule drawpoint_vs_time:
             caption="../report/drawpoint_vs_time.rst",
             category="Cave",
         ),
+    log:
+        f"{LOGS}/drawpoint_vs_time.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/drawpoint_vs_time.tsv"
+    conda:
+        "../envs/cavefrag.yaml"
+    threads: 1
     params:
         windows=WINDOWS,
         measured_windows=MEASURED_WINDOWS if DEM_CAVE else [],
         description=config["mine"].get("description", MINE),
         band_samples=UNCERTAINTY["samples"],
-    log:
-        f"{LOGS}/drawpoint_vs_time.log",
-    benchmark:
-        f"{RESULTS}/benchmarks/drawpoint_vs_time.tsv"
-    threads: 1
-    conda:
-        "../envs/cavefrag.yaml"
     script:
         "../scripts/drawpoint_vs_time.py"

@@ -5,16 +5,16 @@
 rule primary_psd:
     output:
         psd=psd_csv("primary"),
-    params:
-        size_classes=config["size_classes"],
-        primary_psd=config["primary_psd"],
     log:
         f"{LOGS}/primary_psd.log",
     benchmark:
         f"{RESULTS}/benchmarks/primary_psd.tsv"
-    threads: 1
     conda:
         "../envs/cavefrag.yaml"
+    threads: 1
+    params:
+        size_classes=config["size_classes"],
+        primary_psd=config["primary_psd"],
     script:
         "../scripts/primary_psd.py"
 
@@ -25,15 +25,15 @@ rule circuit:
     output:
         stages=[psd_csv(stage, "{window}") for stage in CIRCUIT_STAGES],
         sag_feed=psd_csv(SAG_FEED_STAGE, "{window}"),
-    params:
-        ore=without("ore", "hardin"),
-        devices=config["circuit"]["devices"],
     log:
         f"{LOGS}/circuit_{{window}}.log",
     benchmark:
         f"{RESULTS}/benchmarks/circuit_{{window}}.tsv"
-    threads: 1
     conda:
         "../envs/cavefrag.yaml"
+    threads: 1
+    params:
+        ore=without("ore", "hardin"),
+        devices=config["circuit"]["devices"],
     script:
         "../scripts/circuit.py"

@@ -7,7 +7,11 @@ rule cave_to_mill:
         unpack(batches_input),
         unpack(resolution_input),
         primary=psd_csv(PRIMARY_STAGE),
-        stages=[psd_csv(stage, w) for w in WINDOWS for stage in [*CAVE_STAGES, *CIRCUIT_STAGES, SAG_FEED_STAGE]],
+        stages=[
+            psd_csv(stage, w)
+            for w in WINDOWS
+            for stage in [*CAVE_STAGES, *CIRCUIT_STAGES, SAG_FEED_STAGE]
+        ],
         measured_sag_feed=MEASURED["sag_feed_csv"] or [],
     output:
         chart=report(
@@ -16,6 +20,13 @@ rule cave_to_mill:
             category="Cave to mill",
         ),
         summary=f"{RESULTS}/summary.json",
+    log:
+        f"{LOGS}/cave_to_mill.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/cave_to_mill.tsv"
+    conda:
+        "../envs/cavefrag.yaml"
+    threads: 1
     params:
         windows=WINDOWS,
         stages=[*CAVE_STAGES, *CIRCUIT_STAGES, SAG_FEED_STAGE],
@@ -25,13 +36,6 @@ rule cave_to_mill:
         devices=config["circuit"]["devices"],
         description=config["mine"].get("description", config["mine"]["name"]),
         band_samples=UNCERTAINTY["samples"],
-    log:
-        f"{LOGS}/cave_to_mill.log",
-    benchmark:
-        f"{RESULTS}/benchmarks/cave_to_mill.tsv"
-    threads: 1
-    conda:
-        "../envs/cavefrag.yaml"
     script:
         "../scripts/cave_to_mill.py"
 
@@ -39,14 +43,14 @@ rule cave_to_mill:
 rule config_used:
     output:
         config=f"{RESULTS}/config_used.yaml",
-    params:
-        config=dict(config),
     log:
         f"{LOGS}/config_used.log",
     benchmark:
         f"{RESULTS}/benchmarks/config_used.tsv"
-    threads: 1
     conda:
         "../envs/cavefrag.yaml"
+    threads: 1
+    params:
+        config=dict(config),
     script:
         "../scripts/config_used.py"

@@ -7,7 +7,11 @@ if UNCERTAIN:
     rule uncertainty:
         input:
             unpack(uncertainty_inputs),
-            deterministic=[psd_csv(stage, w) for w in WINDOWS for stage in [*CAVE_STAGES, *CIRCUIT_STAGES]],
+            deterministic=[
+                psd_csv(stage, w)
+                for w in WINDOWS
+                for stage in [*CAVE_STAGES, *CIRCUIT_STAGES]
+            ],
         output:
             bands=f"{UNCERTAINTY_DIR}/bands.csv",
             statistics=f"{UNCERTAINTY_DIR}/statistics.csv",
@@ -18,17 +22,17 @@ if UNCERTAIN:
                 caption="../report/sensitivity.rst",
                 category="How far to trust it",
             ),
+        log:
+            f"{LOGS}/uncertainty.log",
+        benchmark:
+            f"{RESULTS}/benchmarks/uncertainty.tsv"
+        conda:
+            "../envs/cavefrag.yaml"
+        threads: 1
         params:
             **MODEL_PARAMS,
             windows=WINDOWS,
             deterministic_stages=[*CAVE_STAGES, *CIRCUIT_STAGES],
             description=config["mine"].get("description", MINE),
-        log:
-            f"{LOGS}/uncertainty.log",
-        benchmark:
-            f"{RESULTS}/benchmarks/uncertainty.tsv"
-        threads: 1
-        conda:
-            "../envs/cavefrag.yaml"
         script:
             "../scripts/uncertainty.py"

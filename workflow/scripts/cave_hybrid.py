@@ -13,10 +13,11 @@ from cavefrag.core.stages import CAVE_STAGES
 from cavefrag.hybrid.precision import BATCHES, batch_windows
 from cavefrag.hybrid.prediction import DrawnSector, drawn_mass_check
 from cavefrag.hybrid.products import CaveMaterial, specific_energies
+from cavefrag.hybrid.rule_params import hybrid_config
 from cavefrag.hybrid.windows import element_loading, shear_efficiency
 
 log = log_to(snakemake.log[0])
-cfg = {"mine": snakemake.params.mine, "ore": snakemake.params.ore, "cave": snakemake.params.cave}
+cfg = hybrid_config(snakemake.params.mine, snakemake.params.ore, snakemake.params.cave)
 grid, primary = read_psd_csv(snakemake.input.primary)
 xi_b = json.loads(Path(snakemake.input.xi_b).read_text()) if snakemake.input.get("xi_b") else None
 xi, xi_record = shear_efficiency(cfg["cave"], xi_b)

@@ -7,9 +7,10 @@ from cavefrag.core.files import write_json
 from cavefrag.core.logsetup import log_to
 from cavefrag.core.stages import CAVE_STAGES
 from cavefrag.hybrid.products import CaveMaterial, cave_products, nominal_loading, specific_energies
+from cavefrag.hybrid.rule_params import hybrid_config
 
 log = log_to(snakemake.log[0])
-cfg = {"mine": snakemake.params.mine, "ore": snakemake.params.ore, "cave": snakemake.params.cave}
+cfg = hybrid_config(snakemake.params.mine, snakemake.params.ore, snakemake.params.cave)
 grid, primary = read_psd_csv(snakemake.input.primary)
 material = CaveMaterial.from_config(cfg)
 loading = nominal_loading(cfg["cave"])

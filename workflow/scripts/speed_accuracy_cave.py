@@ -8,6 +8,7 @@ from cavefrag.core.files import write_dataframe_csv
 from cavefrag.core.logsetup import log_to
 from cavefrag.hybrid.prediction import DrawnSector
 from cavefrag.hybrid.products import CaveMaterial
+from cavefrag.hybrid.rule_params import hybrid_config
 from cavefrag.studies.cave_study import cave_table
 from cavefrag.studies.settings import KNOBS
 from cavefrag.studies.speed_accuracy import annotate, benchmark_seconds, speed_accuracy_chart
@@ -16,7 +17,7 @@ log = log_to(snakemake.log[0])
 p = snakemake.params
 inp = snakemake.input
 mine = dict(p.mine) | {"report_months": list(p.report_months)}
-cfg = {"mine": mine, "ore": p.ore, "cave": p.cave}
+cfg = hybrid_config(mine, p.ore, p.cave)
 grid, primary = read_psd_csv(inp.primary)
 material = CaveMaterial.from_config(cfg)
 psds, walls, labels = [], [], []

@@ -9,6 +9,7 @@ from cavefrag.core.files import write_dataframe_csv
 from cavefrag.core.logsetup import log_to
 from cavefrag.hybrid.prediction import DrawnSector
 from cavefrag.hybrid.products import CaveMaterial
+from cavefrag.hybrid.rule_params import hybrid_config
 from cavefrag.hybrid.windows import element_loading, shear_efficiency
 from cavefrag.studies.comminution_study import comminution_study
 from cavefrag.studies.settings import KNOBS
@@ -16,7 +17,7 @@ from cavefrag.studies.speed_accuracy import annotate, speed_accuracy_chart
 
 log = log_to(snakemake.log[0])
 p = snakemake.params
-cfg = {"mine": p.mine, "ore": p.ore, "cave": p.cave}
+cfg = hybrid_config(p.mine, p.ore, p.cave)
 grid, primary = read_psd_csv(snakemake.input.primary)
 xi_b = json.loads(Path(snakemake.input.xi_b).read_text()) if snakemake.input.get("xi_b") else None
 xi, _ = shear_efficiency(cfg["cave"], xi_b)

@@ -5,10 +5,11 @@ from cavefrag.comminution.psd_table import read_psd_csv
 from cavefrag.core.logsetup import log_to
 from cavefrag.hybrid.measured import write_measured_psd
 from cavefrag.hybrid.prediction import DrawnSector
+from cavefrag.hybrid.rule_params import hybrid_config
 from cavefrag.hybrid.synthetic import synthetic_sieving
 
 log = log_to(snakemake.log[0])
-cfg = {"mine": snakemake.params.mine, "ore": snakemake.params.ore, "cave": snakemake.params.cave}
+cfg = hybrid_config(snakemake.params.mine, snakemake.params.ore, snakemake.params.cave)
 grid, primary = read_psd_csv(snakemake.input.primary)
 sector = DrawnSector.from_files(
     snakemake.input.histories, snakemake.input.draw_log, grid, primary, cfg["mine"], cfg["cave"]

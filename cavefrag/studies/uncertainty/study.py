@@ -113,8 +113,8 @@ MODEL_SECTIONS = ("mine", "ore", "primary_psd", "size_classes", "circuit", "unce
 
 
 def model_config(params: Any) -> dict[str, Any]:
-    """The config sections of the sampled model from a rule's params (``MODEL_PARAMS`` in
-    workflow/rules/common.smk: these sections, ``cave`` and ``cave_extra``)."""
+    """The config sections of the sampled model from a rule's params
+    (:func:`cavefrag.studies.rule_params.model_params`: these sections, ``cave`` and ``cave_extra``)."""
     cfg = {name: getattr(params, name) for name in MODEL_SECTIONS}
     cfg["cave"] = {**params.cave, **params.cave_extra}
     return cfg
