@@ -29,6 +29,7 @@ def run(*args: str) -> subprocess.CompletedProcess[str]:
     )
 
 
+@pytest.mark.workflow
 @pytest.mark.parametrize("configfile", CONFIGS)
 def test_snakemake_lint_is_clean(configfile: str) -> None:
     done = run("snakemake", "--lint", "--configfile", configfile)
