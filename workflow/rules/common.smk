@@ -43,7 +43,7 @@ def without(section, *keys):
     return {k: v for k, v in config[section].items() if k not in keys}
 
 
-# ==== The hash-keyed DEM runs (one rule per stage: shear_cell.smk, cave.smk; the studies reuse them) ====
+# ==== The hash-keyed DEM runs (shear_cell.smk and cave.smk hold one rule per stage; the studies reuse them) ====
 # Each run's params are exactly what it reads: this mine's runs, and every setting of the
 # speed-against-accuracy study looked up by the hash in its path (the paths: workflow/rules/paths.smk).
 SHEAR_DEM = dem_params(
@@ -102,26 +102,10 @@ NOMINAL_PARAMS = hybrid_params(
 )  # along the nominal path (cave.loading: nominal)
 XI_FROM_SHEAR_CELL = config["cave"]["shear_efficiency_xi"] == "from_shear_cell"
 UNCERTAINTY = config["uncertainty"]
-# what the sampled model of the uncertainty study and of the back-analysis reads
-# (cavefrag.studies.uncertainty.study.model_config turns it back into a config)
-MODEL_PARAMS = {
-    **HYBRID_PARAMS,
-    "cave_extra": {k: config["cave"][k] for k in ("loading", "oversize_m")},
-    "primary_psd": config["primary_psd"],
-    "size_classes": config["size_classes"],
-    "circuit": config["circuit"],
-    "uncertainty": UNCERTAINTY,
-}
-# the back-analysis reads only the priors of the inputs it fits with ξ (editing another input's spread
-# re-runs the uncertainty study, not the fit)
-BACKANALYSIS_PARAMS = {
-    **MODEL_PARAMS,
-    "uncertainty": {
-        "inputs": {k: UNCERTAINTY["inputs"][k] for k in fit_with_keys(config)},
-        "element_bins": UNCERTAINTY["element_bins"],
-        "correlations": [],
-    },
-}
+# what the sampled model of the uncertainty study and of the back-analysis reads (cave.nominal
+# only for a nominal cave; cavefrag.studies.uncertainty.study.model_config turns it back into a config)
+MODEL_PARAMS = model_params(config)
+BACKANALYSIS_PARAMS = backanalysis_params(config)
 UNCERTAIN = bool(active_inputs(config))
 XI_DISTRIBUTION = (
     active_inputs(config).get("cave.shear_efficiency_xi", {}).get("distribution")

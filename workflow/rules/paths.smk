@@ -22,6 +22,7 @@ SA_CAVE_ROOT = f"{SA_DIR}/cave"
 SHEAR_LOGS_ROOT = "logs/shear_cell"
 CAVE_LOGS_ROOT = "logs/cave"
 SA_LOGS = "logs/speed_accuracy"
+SA_CAVE_LOGS = f"{SA_LOGS}/cave"
 
 
 def shear_dir(root, shear_hash="{shear_hash}", sigma="{sigma}"):

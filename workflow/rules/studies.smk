@@ -77,7 +77,7 @@ use rule cave_settle as study_cave_settle with:
         restart=f"{settle_dir(SA_CAVE_ROOT)}/settled.restart",
         summary=f"{settle_dir(SA_CAVE_ROOT)}/settle.json",
     log:
-        f"{settle_dir(SA_LOGS + '/cave')}/settle.log",
+        f"{settle_dir(SA_CAVE_LOGS)}/settle.log",
     benchmark:
         f"{settle_dir(SA_CAVE_ROOT)}/settle_benchmark.tsv"
     priority: 0
@@ -95,7 +95,7 @@ use rule cave_draw as study_cave_draw with:
         frames=temp(directory(f"{draw_dir(SA_CAVE_ROOT)}/frames")),
         drawn=directory(f"{draw_dir(SA_CAVE_ROOT)}/drawn"),
     log:
-        f"{draw_dir(SA_LOGS + '/cave')}.log",
+        f"{draw_dir(SA_CAVE_LOGS)}.log",
     benchmark:
         f"{draw_dir(SA_CAVE_ROOT)}/draw_benchmark.tsv"
     priority: 0
@@ -115,7 +115,7 @@ use rule cave_histories as study_cave_histories with:
         draw_log=f"{histories_dir(SA_CAVE_ROOT)}/draw_log.csv",
         summary=f"{histories_dir(SA_CAVE_ROOT)}/histories.json",
     log:
-        f"{histories_dir(SA_LOGS + '/cave')}.log",
+        f"{histories_dir(SA_CAVE_LOGS)}.log",
     benchmark:
         f"{histories_dir(SA_CAVE_ROOT)}/histories_benchmark.tsv"
     params:
