@@ -46,9 +46,8 @@ def without(section, *keys):
 # ==== The hash-keyed DEM runs (shear_cell.smk and cave.smk hold one rule per stage; the studies reuse them) ====
 # Each run's params are exactly what it reads: this mine's runs, and every setting of the
 # speed-against-accuracy study looked up by the hash in its path (the paths: workflow/rules/paths.smk).
-SHEAR_DEM = dem_params(
-    config
-)  # exactly what the DEM rules read; their results are keyed by its hash
+# exactly what the shear-cell DEM rules read; their results are keyed by its hash
+SHEAR_DEM = dem_params(config)
 SHEAR_HASH = config_hash(SHEAR_DEM)
 # The cave sector DEM: settle, draw and histories keyed by hashes of exactly what each reads.
 CAVE_KEYS = CaveDemKeys.from_config(config)
@@ -97,9 +96,8 @@ def sa_shear_memory_mb(wildcards):
 # ==== What the hybrid stages, the uncertainty study and the back-analysis read ======================
 # each rule only the keys it reads (cavefrag.hybrid.rule_params, cavefrag.studies.rule_params)
 HYBRID_PARAMS = hybrid_params(config, dem=True)  # from the DEM element histories
-NOMINAL_PARAMS = hybrid_params(
-    config, dem=False
-)  # along the nominal path (cave.loading: nominal)
+# along the nominal path (cave.loading: nominal)
+NOMINAL_PARAMS = hybrid_params(config, dem=False)
 XI_FROM_SHEAR_CELL = config["cave"]["shear_efficiency_xi"] == "from_shear_cell"
 UNCERTAINTY = config["uncertainty"]
 # what the sampled model of the uncertainty study and of the back-analysis reads (cave.nominal

@@ -5,13 +5,11 @@
 
 RESULTS = f"results/{MINE}"  # a mine's outputs; the name comes from its own config file
 LOGS = f"logs/{MINE}"
-SHEAR_RESULTS = (
-    f"{RESULTS}/shear_cell"  # this mine's studies; the DEM runs are shared by hash
-)
+# this mine's shear-cell studies; the DEM runs are shared by hash
+SHEAR_RESULTS = f"{RESULTS}/shear_cell"
 UNCERTAINTY_DIR = f"{RESULTS}/uncertainty"
-SA_RESULTS = (
-    f"{RESULTS}/speed_accuracy"  # this mine's speed-against-accuracy tables and charts
-)
+# this mine's speed-against-accuracy tables and charts
+SA_RESULTS = f"{RESULTS}/speed_accuracy"
 
 # ---- The hash-keyed DEM runs: one pattern per stage under a root (the workflow's or the study's) ----
 SHEAR_ROOT = "results/shear_cell"
