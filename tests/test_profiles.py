@@ -8,6 +8,7 @@ none here); the plugin's own sbatch-command builder is called with the planned j
 
 from __future__ import annotations
 
+import ast
 import re
 import shutil
 import subprocess
@@ -52,13 +53,37 @@ def rule_bodies() -> dict[str, str]:
     return bodies
 
 
+def script_code(script: str) -> str:
+    """A workflow script's text followed by the source of every ``cavefrag`` function or class it
+    imports and uses (a thin script hands the job to the package: what runs is read there too)."""
+    text = (REPO / "workflow" / "scripts" / script).read_text()
+    tree = ast.parse(text)
+    imported = {
+        alias.asname or alias.name: node.module
+        for node in ast.walk(tree)
+        if isinstance(node, ast.ImportFrom) and (node.module or "").startswith("cavefrag")
+        for alias in node.names
+    }
+    used = {n.id for n in ast.walk(tree) if isinstance(n, ast.Name) and n.id in imported}
+    sources = [text]
+    for name in sorted(used):
+        module = REPO / Path(*imported[name].split("."))
+        path = module / "__init__.py" if module.is_dir() else module.with_suffix(".py")
+        source = path.read_text()
+        for node in ast.parse(source).body:
+            if isinstance(node, ast.FunctionDef | ast.ClassDef) and node.name == name:
+                sources.append(ast.get_source_segment(source, node) or "")
+    return "\n".join(sources)
+
+
 def liggghts_rules() -> dict[str, str]:
-    """Rule -> scene, for every rule whose script calls a function that runs LIGGGHTS."""
+    """Rule -> scene, for every rule whose script calls a function that runs LIGGGHTS (itself or
+    through the package function it calls)."""
     found = {}
     for rule, body in rule_bodies().items():
         script = re.search(r'script:\s*\n\s*"\.\./scripts/(\w+\.py)"', body)
         if script:
-            text = (REPO / "workflow" / "scripts" / script[1]).read_text()
+            text = script_code(script[1])
             scenes = {scene for f, scene in RUN_FUNCTIONS.items() if re.search(rf"\b{f}\(", text)}
             assert len(scenes) <= 1, (rule, scenes)
             if scenes:
@@ -152,7 +177,8 @@ def test_a_one_rank_rule_has_no_launcher_and_cores_cap_the_local_threads(root):
 
 def test_every_rule_running_liggghts_takes_threads_and_resources_from_the_one_place():
     """A rule whose script runs LIGGGHTS: threads and resources from LIGGGHTS_RANKS/mpi_resources
-    of its scene (common.smk), and a script that launches by job_launch on the job's resources."""
+    of its scene (common.smk), and a script that hands the job's threads and resources to
+    job_launch (itself or through the package function it calls), which launches with them."""
     assert set(LIGGGHTS_RULES) >= MAIN_RULES
     bodies = rule_bodies()
     for rule, scene in LIGGGHTS_RULES.items():
@@ -162,9 +188,10 @@ def test_every_rule_running_liggghts_takes_threads_and_resources_from_the_one_pl
             f"{rule}: resources"
         )
         script = re.search(r'"\.\./scripts/(\w+\.py)"', body)[1]
-        text = (REPO / "workflow" / "scripts" / script).read_text()
-        assert re.search(r"job_launch\(\s*snakemake\.threads,\s*snakemake\.resources", text), script
-        assert "with mpi_launcher(launcher):" in text and "ranks=snakemake.threads" not in text, script
+        text = script_code(script)
+        assert re.search(r"\(\s*snakemake\.threads,\s*snakemake\.resources", text), script
+        assert "job_launch(" in text and "with mpi_launcher(launcher):" in text, script
+        assert "ranks=snakemake.threads" not in text, script
     others = {rule: body for rule, body in bodies.items() if rule not in LIGGGHTS_RULES}
     for rule, body in others.items():
         assert "mpi_resources(" not in body and "LIGGGHTS_RANKS" not in body, rule

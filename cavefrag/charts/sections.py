@@ -3,9 +3,11 @@ or by its flow zone (plug flow, shearing, stagnant)."""
 
 from __future__ import annotations
 
+import logging
 import textwrap
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
+from typing import Any
 
 import matplotlib
 
@@ -16,6 +18,9 @@ from matplotlib.collections import EllipseCollection
 from matplotlib.colors import BoundaryNorm, ListedColormap, LogNorm, Normalize
 from numpy.typing import ArrayLike
 
+from cavefrag.cave.draw_jobs import Snapshot
+from cavefrag.cave.sections import floor_section, section_rows
+from cavefrag.cave.zones import ZONES
 from cavefrag.charts.common import save_png, text_label, vector
 
 SECTION_FIGSIZE = (8.0, 6.0)
@@ -128,3 +133,74 @@ def sector_section_chart(
     if categories is not None:
         bar.set_ticks(np.arange(len(categories)), labels=list(categories))
     return save_png(fig, path)
+
+
+def zone_shares(codes: ArrayLike) -> str:
+    """The share of each flow zone (:data:`cavefrag.cave.zones.ZONES`) among zone ``codes``, e.g.
+    ``"plug 40%, shearing 35%, stagnant 25%"``."""
+    codes = np.asarray(codes)
+    return ", ".join(f"{name} {np.mean(codes == k):.0%}" for k, name in enumerate(ZONES))
+
+
+def section_charts(
+    last: Snapshot,
+    zoned: Snapshot,
+    geometry: Mapping[str, Any],
+    description: str,
+    *,
+    strain: str | Path,
+    stress: str | Path,
+    zones: str | Path,
+    log: logging.Logger,
+) -> None:
+    """Rule ``cave_sections``, its charts: the section through the drawpoints (:func:`cavefrag.cave.
+    sections.section_rows` of ``geometry``, the setup's ``section_geometry()``) of the ``last`` sample's
+    accumulated shear strain and max octahedral stress, and of the ``zoned`` sample's flow zones
+    (:func:`cavefrag.cave.draw_jobs.section_snapshots`), at ``strain``, ``stress`` and ``zones``;
+    ``description`` opens the titles. Logs the zones' shares and the elements shown."""
+    positions, radius = last.positions_m, last.radius_m
+    slab = section_rows(positions, geometry)
+    outline = floor_section(geometry)
+    title = f"{description}: section through the drawpoints after {last.month:.3g} months"
+    sector_section_chart(
+        positions[slab, 0],
+        positions[slab, 2],
+        radius[slab],
+        last.values["shear_strain"][slab],
+        strain,
+        label="accumulated shear strain Γ",
+        unit="-",
+        log=True,
+        outline=outline,
+        title=title,
+    )
+    sector_section_chart(
+        positions[slab, 0],
+        positions[slab, 2],
+        radius[slab],
+        last.values["max_octahedral_stress_pa"][slab] / 1e6,
+        stress,
+        label="max octahedral stress σ_oct",
+        unit="MPa",
+        outline=outline,
+        title=title,
+    )
+    zone_slab = section_rows(zoned.positions_m, geometry) & (zoned.values["zone"] >= 0)
+    codes = zoned.values["zone"][zone_slab]
+    shares = zone_shares(codes)
+    sector_section_chart(
+        zoned.positions_m[zone_slab, 0],
+        zoned.positions_m[zone_slab, 2],
+        zoned.radius_m[zone_slab],
+        codes.astype(float),
+        zones,
+        label="flow zone over the last strain interval",
+        unit="",
+        outline=outline,
+        title=f"{description}: flow zones up to month {zoned.month:.3g} ({shares})",
+        categories=ZONES,
+    )
+    log.info("flow zones in the section up to month %.3g: %s", zoned.month, shares)
+    log.info(
+        "sections of %d elements at month %.3g; VTU of %d elements", int(slab.sum()), last.month, len(radius)
+    )

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import logging
+
 import matplotlib
 
 matplotlib.use("Agg")
@@ -9,7 +11,8 @@ import numpy as np
 import pytest
 from matplotlib.colors import LogNorm, to_rgba
 
-from cavefrag.charts.sections import ZONE_COLOURS, sector_section_chart
+from cavefrag.cave.draw_jobs import Snapshot
+from cavefrag.charts.sections import ZONE_COLOURS, section_charts, sector_section_chart, zone_shares
 from tests.charts.conftest import assert_png, section_pixels
 
 
@@ -98,3 +101,41 @@ def test_sector_section_chart_refuses_bad_input(tmp_path, slab, change, kwargs, 
             arrays["x"], arrays["z"], arrays["radius"], arrays["values"], tmp_path / "bad.png", **options
         )
     assert not (tmp_path / "bad.png").exists()
+
+
+def test_zone_shares_name_every_zone_in_order():
+    assert zone_shares([0, 1, 1, 2]) == "plug 25%, shearing 50%, stagnant 25%"
+    assert zone_shares([2, 2]) == "plug 0%, shearing 0%, stagnant 100%"
+
+
+def test_section_charts_draw_the_section_slab_of_each_snapshot(tmp_path, keep_figure, caplog):
+    """Elements in a 15 m × 18 m sector; the section is the plane y = 9 m, one element radius thick."""
+    caplog.set_level(logging.INFO, logger="cavefrag.tests")
+    geometry = {"drawpoints_x": 1, "spacing_x_m": 15.0, "spacing_y_m": 18.0, "opening_m": 5.0,
+                "drawbell_depth_m": 6.0, "pillar_margin_m": 1.0, "element_radius_m": 1.0}  # fmt: skip
+    rng = np.random.default_rng(4)
+    n = 400
+    positions = np.column_stack([rng.uniform(0, 15, n), rng.uniform(0, 18, n), rng.uniform(6, 40, n)])
+    radius = rng.uniform(0.5, 1.0, n)
+    values = {"shear_strain": rng.exponential(0.3, n), "max_octahedral_stress_pa": rng.uniform(1e5, 2e6, n)}
+    last = Snapshot(2.5, positions, radius, values)
+    codes = np.where(np.arange(n) % 10 == 0, -1, np.arange(n) % 3)  # a tenth without a zone
+    zoned = Snapshot(2.25, positions, radius, {"zone": codes})
+    paths = {name: tmp_path / f"{name}.png" for name in ("strain", "stress", "zones")}
+    section_charts(last, zoned, geometry, "Mine", **paths, log=logging.getLogger("cavefrag.tests"))
+    slab = np.abs(positions[:, 1] - 9.0) <= 1.0
+    assert 20 < slab.sum() < n - 20
+    strain, stress, zones = keep_figure
+    assert all(path.is_file() for path in paths.values())
+    assert len(strain.axes[0].collections[0].get_array()) == slab.sum()
+    drawn_stress = stress.axes[0].collections[0].get_array()
+    np.testing.assert_allclose(drawn_stress, values["max_octahedral_stress_pa"][slab] / 1e6)
+    zone_rows = slab & (codes >= 0)
+    np.testing.assert_array_equal(zones.axes[0].collections[0].get_array(), codes[zone_rows])
+    assert strain.axes[0].get_title().startswith("Mine: section through the drawpoints after 2.5 months")
+    shares = zone_shares(codes[zone_rows])
+    assert zones.axes[0].get_title().replace("\n", " ") == f"Mine: flow zones up to month 2.25 ({shares})"
+    assert [r.getMessage() for r in caplog.records] == [
+        f"flow zones in the section up to month 2.25: {shares}",
+        f"sections of {slab.sum()} elements at month 2.5; VTU of {n} elements",
+    ]
