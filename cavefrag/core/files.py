@@ -1,4 +1,5 @@
-"""Writing the project's files atomically (JSON, YAML, CSV tables) and naming an input file in an output."""
+"""Writing the project's files atomically (JSON, YAML, CSV tables), reading a JSON input and naming an
+input file in an output."""
 
 from __future__ import annotations
 
@@ -20,6 +21,11 @@ PACKAGE_DIR = Path(__file__).resolve().parents[1]
 def write_json(path: str | Path, data: Mapping[str, Any]) -> None:
     """Write ``data`` as indented JSON (atomically)."""
     atomic_write_text(path, json.dumps(data, indent=2, sort_keys=False) + "\n")
+
+
+def read_json(path: str | Path | None) -> Any:
+    """The parsed JSON file at ``path``; None without a path (an optional input a rule does not have)."""
+    return json.loads(Path(path).read_text()) if path else None
 
 
 def write_yaml(path: str | Path, data: Mapping[str, Any]) -> None:
