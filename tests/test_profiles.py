@@ -8,6 +8,7 @@ none here); the plugin's own sbatch-command builder is called with the planned j
 
 from __future__ import annotations
 
+import ast
 import re
 import shutil
 import subprocess
@@ -52,13 +53,35 @@ def rule_bodies() -> dict[str, str]:
     return bodies
 
 
+def script_text(script: str) -> str:
+    """What a rule's script runs: its text, and the source of every job function it imports from a
+    package's ``jobs`` module (``from cavefrag.<package>.jobs import …``) with the functions of that
+    module they call in turn."""
+    text = (REPO / "workflow" / "scripts" / script).read_text()
+    parts = [text]
+    for module, names in re.findall(r"^from (cavefrag\.\w+\.jobs) import ([\w, ]+)$", text, re.M):
+        source = (REPO / Path(*module.split("."))).with_suffix(".py").read_text()
+        functions = {n.name: n for n in ast.parse(source).body if isinstance(n, ast.FunctionDef)}
+        wanted, seen = [name.strip() for name in names.split(",")], set()
+        while wanted:
+            name = wanted.pop()
+            if name in seen or name not in functions:
+                continue
+            seen.add(name)
+            parts.append(ast.get_source_segment(source, functions[name]))
+            calls = (c.func for c in ast.walk(functions[name]) if isinstance(c, ast.Call))
+            wanted += [f.id for f in calls if isinstance(f, ast.Name)]
+    return "\n".join(parts)
+
+
 def liggghts_rules() -> dict[str, str]:
-    """Rule -> scene, for every rule whose script calls a function that runs LIGGGHTS."""
+    """Rule -> scene, for every rule whose script calls a function that runs LIGGGHTS (itself or in
+    the job function it calls)."""
     found = {}
     for rule, body in rule_bodies().items():
         script = re.search(r'script:\s*\n\s*"\.\./scripts/(\w+\.py)"', body)
         if script:
-            text = (REPO / "workflow" / "scripts" / script[1]).read_text()
+            text = script_text(script[1])
             scenes = {scene for f, scene in RUN_FUNCTIONS.items() if re.search(rf"\b{f}\(", text)}
             assert len(scenes) <= 1, (rule, scenes)
             if scenes:
@@ -152,7 +175,8 @@ def test_a_one_rank_rule_has_no_launcher_and_cores_cap_the_local_threads(root):
 
 def test_every_rule_running_liggghts_takes_threads_and_resources_from_the_one_place():
     """A rule whose script runs LIGGGHTS: threads and resources from LIGGGHTS_RANKS/mpi_resources
-    of its scene (common.smk), and a script that launches by job_launch on the job's resources."""
+    of its scene (common.smk), and a script that launches by job_launch on the job's threads and
+    resources (itself, or handing them to the job function that does)."""
     assert set(LIGGGHTS_RULES) >= MAIN_RULES
     bodies = rule_bodies()
     for rule, scene in LIGGGHTS_RULES.items():
@@ -162,8 +186,9 @@ def test_every_rule_running_liggghts_takes_threads_and_resources_from_the_one_pl
             f"{rule}: resources"
         )
         script = re.search(r'"\.\./scripts/(\w+\.py)"', body)[1]
-        text = (REPO / "workflow" / "scripts" / script).read_text()
-        assert re.search(r"job_launch\(\s*snakemake\.threads,\s*snakemake\.resources", text), script
+        text = script_text(script)
+        assert re.search(r"snakemake\.threads,\s*snakemake\.resources", text), script
+        assert re.search(r"\bjob_launch\(", text), script
         assert "with mpi_launcher(launcher):" in text and "ranks=snakemake.threads" not in text, script
     others = {rule: body for rule, body in bodies.items() if rule not in LIGGGHTS_RULES}
     for rule, body in others.items():

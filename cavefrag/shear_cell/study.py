@@ -4,11 +4,13 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pandas as pd
 
+from cavefrag.liggghts.history import read_history
 from cavefrag.shear_cell import attrition, lab
 from cavefrag.shear_cell.breakage_calibration import LabMaterial, calibrate_xi
 
@@ -26,6 +28,22 @@ class StudyRun:
     radius_m: np.ndarray  # (P,)
     mass_kg: np.ndarray  # (P,)
     kn_n_per_m: float
+    particle_id: np.ndarray | None = None  # (P,), where known
+
+    @classmethod
+    def read(cls, path: str | Path, expected_hash: str | None = None) -> StudyRun:
+        """The run of a shear run's HDF5 history (``history.h5``; σ_N target and K_n from its
+        attributes), its config hash checked against ``expected_hash`` if given."""
+        arrays, attrs = read_history(path, expected_hash=expected_hash)
+        return cls(
+            float(attrs["sigma_n_target_pa"]),
+            arrays["strain"],
+            arrays["slip_work_j"],
+            arrays["radius_m"],
+            arrays["mass_kg"],
+            float(attrs["kn_n_per_m"]),
+            arrays["particle_id"],
+        )
 
 
 def fit_table(
