@@ -27,6 +27,7 @@ from cavefrag.charts.common import MM_PER_M
 from cavefrag.charts.common import save_png as _save
 from cavefrag.charts.common import text_label as _label
 from cavefrag.charts.common import vector as _vector
+from cavefrag.studies.cave_to_mill import MillChain
 
 PSD_FIGSIZE = (8.0, 5.5)
 """Inches; with :data:`DPI` a PSD chart is 1200 × 825 pixels."""
@@ -37,6 +38,7 @@ PASSING_TOLERANCE = 1e-6
 
 __all__ = [
     "Bands",
+    "cave_to_mill_chart",
     "cave_to_mill_dem_chart",
     "drawpoint_vs_time_chart",
 ]
@@ -275,6 +277,20 @@ def cave_to_mill_dem_chart(
         )
     ax.legend(title="stage", loc="upper left", fontsize="small")
     return _save(fig, path)
+
+
+def cave_to_mill_chart(chain: MillChain, path: str | Path) -> Path:
+    """:func:`cave_to_mill_dem_chart` of the cave-to-mill job's chain
+    (:func:`cavefrag.studies.cave_to_mill.cave_to_mill`), with its bands where it has them."""
+    bands = Bands(chain.band_pairs, chain.band_label) if chain.band_pairs is not None else None
+    return cave_to_mill_dem_chart(
+        chain.sizes_m,
+        chain.curves,
+        path,
+        measured_sag_feed=chain.measured_sag_feed,
+        bands=bands,
+        title=chain.title,
+    )
 
 
 # -- ξ back-analysis --------------------------------------------------------------------------------------
