@@ -1,6 +1,6 @@
 """What the sampled model of the uncertainty study and of the ξ back-analysis reads of a mine config:
-the params of their workflow rules (:func:`cavefrag.studies.uncertainty.model_config` turns them back
-into a config)."""
+the params of their workflow rules (:func:`cavefrag.studies.uncertainty.study.model_config` turns them
+back into a config)."""
 
 from __future__ import annotations
 
