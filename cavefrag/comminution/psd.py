@@ -247,16 +247,33 @@ def primary_from_config(primary_psd: Mapping[str, Any], grid: SizeGrid) -> NDArr
     return from_table(grid, p["size_m"], p["retained"])
 
 
+SUMMARY_STATISTICS = ("p50_m", "p80_m", "percent_below_1mm", "percent_oversize")
+"""The figures of a PSD: P50, P80 (m), % finer than 1 mm, % coarser than an oversize size."""
+
+
+def psd_statistics(
+    grid: SizeGrid, retained: ArrayLike, oversize_m: float | None = None
+) -> NDArray[np.float64]:
+    """:data:`SUMMARY_STATISTICS` of every PSD of ``retained`` (..., n) → (..., 4) (m, m, %, %); without
+    ``oversize_m`` the first three (..., 3). % oversize is floored at 0 (passing a hair above 1 from
+    round-off in the cumulative sum). The PSDs are not checked here (:func:`summary_statistics` checks
+    its one PSD); the one implementation of the figures, for one PSD or a batch."""
+    columns = [
+        sizes_at_passing(grid, retained, 0.5),
+        sizes_at_passing(grid, retained, 0.8),
+        100.0 * passing_at_size(grid, retained, 1e-3),
+    ]
+    if oversize_m is not None:
+        columns.append(100.0 * np.maximum(1.0 - passing_at_size(grid, retained, oversize_m), 0.0))
+    return np.stack(columns, axis=-1)
+
+
 def summary_statistics(
     grid: SizeGrid, retained: ArrayLike, oversize_m: float | None = None
 ) -> dict[str, float]:
     """P50 and P80 (m) and the percentage finer than 1 mm of one PSD; with ``oversize_m``, also the
-    percentage coarser than it (``percent_oversize``)."""
-    stats = {
-        "p50_m": size_at_passing(grid, retained, 0.5),
-        "p80_m": size_at_passing(grid, retained, 0.8),
-        "percent_below_1mm": 100.0 * float(passing_at(grid, retained, 1e-3)),
-    }
-    if oversize_m is not None:
-        stats["percent_oversize"] = 100.0 * (1.0 - float(passing_at(grid, retained, oversize_m)))
-    return stats
+    percentage coarser than it (``percent_oversize``): :func:`psd_statistics` of the checked PSD, as
+    a batch of one (the same numbers as every PSD of a batch)."""
+    checked = _single_psd(grid, retained, "summary_statistics")
+    values = psd_statistics(grid, checked[None, :], oversize_m)[0]
+    return {name: float(value) for name, value in zip(SUMMARY_STATISTICS[: values.size], values, strict=True)}

@@ -97,3 +97,26 @@ def test_property_percentiles_monotone(values):
     p80 = psd.size_at_passing(grid, retained, 0.8)
     assert 0.0 < p50 <= p80 <= grid.upper_m[0]
     assert psd.passing_at(grid, retained, p80) == pytest.approx(0.8, abs=1e-9)
+
+
+def test_summary_statistics_of_one_psd_are_its_row_of_the_batch(grid, primary):
+    batch = np.stack([primary, np.roll(primary, 3), np.eye(grid.n)[4]])
+    batch[1] /= batch[1].sum()
+    rows = psd.psd_statistics(grid, batch, 1.5)
+    assert rows.shape == (3, 4) and psd.psd_statistics(grid, batch).shape == (3, 3)
+    for retained, row in zip(batch, rows, strict=True):
+        stats = psd.summary_statistics(grid, retained, 1.5)
+        assert list(stats) == list(psd.SUMMARY_STATISTICS) and list(stats.values()) == row.tolist()
+        assert list(psd.summary_statistics(grid, retained)) == list(psd.SUMMARY_STATISTICS[:3])
+        assert stats["p80_m"] == psd.size_at_passing(grid, retained, 0.8)
+        below = 100.0 * psd.passing_at(grid, retained, 1e-3)
+        assert stats["percent_below_1mm"] == pytest.approx(below, abs=1e-12)
+
+
+def test_percent_oversize_is_never_below_zero_from_round_off():
+    grid = psd.sieve_series(1.0, 1e-3)
+    retained = np.zeros(grid.n)
+    retained[3:7] = [0.1, 0.3, 0.2, 0.4]  # all finer than 0.8 m; the cumulative sum passes 1 + 2e-16 there
+    assert 1.0 - float(psd.passing_at(grid, retained, 0.8)) < 0.0
+    oversize = psd.summary_statistics(grid, retained, 0.8)["percent_oversize"]
+    assert oversize == 0.0 and np.copysign(1.0, oversize) == 1.0  # 0.0, not -0.0 or -2e-14
