@@ -55,7 +55,8 @@ def rule_bodies() -> dict[str, str]:
 
 def script_code(script: str) -> str:
     """A workflow script's text followed by the source of every ``cavefrag`` function or class it
-    imports and uses (a thin script hands the job to the package: what runs is read there too)."""
+    imports and uses, and of the functions of the same module those call in turn (a thin script hands
+    the job to the package: what runs is read there too)."""
     text = (REPO / "workflow" / "scripts" / script).read_text()
     tree = ast.parse(text)
     imported = {
@@ -70,9 +71,20 @@ def script_code(script: str) -> str:
         module = REPO / Path(*imported[name].split("."))
         path = module / "__init__.py" if module.is_dir() else module.with_suffix(".py")
         source = path.read_text()
-        for node in ast.parse(source).body:
-            if isinstance(node, ast.FunctionDef | ast.ClassDef) and node.name == name:
-                sources.append(ast.get_source_segment(source, node) or "")
+        defined = {
+            node.name: node
+            for node in ast.parse(source).body
+            if isinstance(node, ast.FunctionDef | ast.ClassDef)
+        }
+        wanted, seen = [name], set()
+        while wanted:
+            current = wanted.pop()
+            if current in seen or current not in defined:
+                continue
+            seen.add(current)
+            sources.append(ast.get_source_segment(source, defined[current]) or "")
+            calls = (c.func for c in ast.walk(defined[current]) if isinstance(c, ast.Call))
+            wanted += [f.id for f in calls if isinstance(f, ast.Name)]
     return "\n".join(sources)
 
 
@@ -177,8 +189,8 @@ def test_a_one_rank_rule_has_no_launcher_and_cores_cap_the_local_threads(root):
 
 def test_every_rule_running_liggghts_takes_threads_and_resources_from_the_one_place():
     """A rule whose script runs LIGGGHTS: threads and resources from LIGGGHTS_RANKS/mpi_resources
-    of its scene (common.smk), and a script that hands the job's threads and resources to
-    job_launch (itself or through the package function it calls), which launches with them."""
+    of its scene (common.smk), and a script that launches by job_launch on the job's threads and
+    resources (itself, or handing them to the job function that does)."""
     assert set(LIGGGHTS_RULES) >= MAIN_RULES
     bodies = rule_bodies()
     for rule, scene in LIGGGHTS_RULES.items():
@@ -189,8 +201,8 @@ def test_every_rule_running_liggghts_takes_threads_and_resources_from_the_one_pl
         )
         script = re.search(r'"\.\./scripts/(\w+\.py)"', body)[1]
         text = script_code(script)
-        assert re.search(r"\(\s*snakemake\.threads,\s*snakemake\.resources", text), script
-        assert "job_launch(" in text and "with mpi_launcher(launcher):" in text, script
+        assert re.search(r"snakemake\.threads,\s*snakemake\.resources", text), script
+        assert re.search(r"\bjob_launch\(", text) and "with mpi_launcher(launcher):" in text, script
         assert "ranks=snakemake.threads" not in text, script
     others = {rule: body for rule, body in bodies.items() if rule not in LIGGGHTS_RULES}
     for rule, body in others.items():

@@ -10,19 +10,6 @@ import pytest
 
 SCRIPTS = Path(__file__).resolve().parents[1] / "workflow" / "scripts"
 MAX_LINES = 40
-KNOWN_LONG = {
-    "attrition_fits.py",
-    "cave_hybrid.py",
-    "cave_nominal.py",
-    "cave_to_mill.py",
-    "shear_run.py",
-    "speed_accuracy_comminution.py",
-    "speed_accuracy_shear.py",
-    "uncertainty.py",
-    "xi_backanalysis.py",
-}
-"""Scripts still over :data:`MAX_LINES`, being thinned on another branch: empty this set as they land
-(the test below fails for a name here that is no longer over the limit, so the set cannot go stale)."""
 
 
 def lines(path: Path) -> int:
@@ -39,16 +26,7 @@ def test_there_are_scripts() -> None:
 
 @pytest.mark.parametrize("path", scripts(), ids=lambda p: p.name)
 def test_a_workflow_script_is_thin(path: Path) -> None:
-    if path.name in KNOWN_LONG:
-        pytest.skip(f"{path.name} is in KNOWN_LONG")
     assert lines(path) <= MAX_LINES, (
         f"workflow/scripts/{path.name} has {lines(path)} lines (at most {MAX_LINES}): move its logic into "
         "a package function that takes the rule's files, params and a logger"
     )
-
-
-def test_known_long_scripts_are_really_long() -> None:
-    """Every name in KNOWN_LONG is a script that exists and is over the limit (else drop it from the set)."""
-    names = {path.name: lines(path) for path in scripts()}
-    stale = sorted(name for name in KNOWN_LONG if names.get(name, 0) <= MAX_LINES)
-    assert not stale, f"remove {stale} from KNOWN_LONG: missing or now at most {MAX_LINES} lines"
