@@ -17,22 +17,14 @@ from cavefrag.studies.uncertainty.input_keys import XI_KEY
 from cavefrag.studies.uncertainty.sampled_model import CHUNK_VALUES, SampledModel
 from cavefrag.studies.uncertainty.sampling import InputSamples
 
-STATISTICS = ("p50_m", "p80_m", "percent_below_1mm", "percent_oversize")
+STATISTICS = psd.SUMMARY_STATISTICS  # (p50_m, p80_m, percent_below_1mm, percent_oversize)
 """Statistics of every sampled PSD: P50, P80 (m), % finer than 1 mm, % above ``cave.oversize_m``."""
 
 
 def statistics(grid: psd.SizeGrid, retained: NDArray[np.float64], oversize_m: float) -> NDArray[np.float64]:
-    """:data:`STATISTICS` of every PSD of ``retained`` (..., n) → (..., 4) (m, m, %, %)."""
-    return np.stack(
-        [
-            psd.sizes_at_passing(grid, retained, 0.5),
-            psd.sizes_at_passing(grid, retained, 0.8),
-            100.0 * psd.passing_at_size(grid, retained, 1e-3),
-            100.0
-            * np.maximum(1.0 - psd.passing_at_size(grid, retained, oversize_m), 0.0),  # ≥ 0 at round-off
-        ],
-        axis=-1,
-    )
+    """:data:`STATISTICS` of every PSD of ``retained`` (..., n) → (..., 4) (m, m, %, %): the one
+    implementation, :func:`cavefrag.comminution.psd.psd_statistics`."""
+    return psd.psd_statistics(grid, retained, oversize_m)
 
 
 @dataclass(frozen=True)
