@@ -24,7 +24,7 @@ from cavefrag.comminution.compression import HardinParameters, void_ratio_from_p
 from cavefrag.comminution.psd_table import write_psd_csv
 from cavefrag.config import load_config
 from cavefrag.core.constants import STANDARD_GRAVITY_M_S2
-from tests.cave.test_histories import PHI, accumulate, make_sample, scene, shuffled_samples
+from tests.cave.sheared_samples import PHI, accumulate, make_sample, scene, shuffled_samples
 
 REPO = Path(__file__).resolve().parents[2]
 LOG = logging.getLogger("cavefrag.tests.draw_jobs")

@@ -13,13 +13,14 @@ import numpy as np
 import pytest
 
 from cavefrag.core.files import file_record
-from cavefrag.liggghts.history import read_history, write_history
+from cavefrag.liggghts.history import read_history
 from cavefrag.shear_cell import jobs
 from cavefrag.shear_cell.history import HISTORY_UNITS, ShearHistory
 from cavefrag.shear_cell.lab import reference_lab_data_path
 from cavefrag.shear_cell.setup import dem_params
 from cavefrag.shear_cell.study import StudyRun
 from tests.shear_cell.cells import cell_config
+from tests.shear_cell.synthetic_histories import write_synthetic_history
 
 LOG = logging.getLogger("cavefrag.tests")
 STUDIES = {
@@ -43,21 +44,6 @@ ORE_T_FAMILY = {
 }
 
 
-def write_synthetic_history(path, sigma_n_pa, config_hash="h", samples=120, particles=150, seed=0):
-    """A shear history whose particles gain slip work at steady rates ∝ σ_N (strain to 12.5)."""
-    rng = np.random.default_rng(seed)
-    strain = np.linspace(12.5 / samples, 12.5, samples)
-    rates = rng.lognormal(np.log(1e-5 * sigma_n_pa / 24800.0), 0.5, particles)  # J per unit strain
-    work = np.outer(np.full(samples, 12.5 / samples), rates)
-    datasets = {
-        "strain": (strain, "1"),
-        "slip_work_j": (work, "J"),
-        "radius_m": (np.full(particles, 5.5e-4), "m"),
-        "mass_kg": (np.full(particles, 1.742e-6), "kg"),
-        "particle_id": (np.arange(particles) + 10, "1"),
-    }
-    write_history(path, datasets, {"sigma_n_target_pa": sigma_n_pa, "kn_n_per_m": 1500.0}, config_hash)
-    return path
 
 
 def test_study_plan_has_every_xi_of_study_1_and_every_stress_of_study_2():

@@ -23,7 +23,7 @@ from cavefrag.studies.rule_params import backanalysis_params, model_params
 from cavefrag.studies.settings import KNOBS, study_settings
 from cavefrag.studies.uncertainty.study import SENSITIVITY_OUTPUTS, model_config
 from tests.hybrid.sectors import default_config, run_workflow
-from tests.shear_cell.test_jobs import write_synthetic_history
+from tests.shear_cell.synthetic_histories import write_synthetic_history
 from tests.studies.mines import BACKANALYSIS
 
 LOG = logging.getLogger("cavefrag.tests")
