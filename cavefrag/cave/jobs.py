@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import logging
 from collections.abc import Mapping
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -18,33 +17,12 @@ from cavefrag.cave.isolated_draw import measure, read_frames
 from cavefrag.cave.runs import run_draw, run_settle
 from cavefrag.cave.setup import CaveSetup
 from cavefrag.core.files import write_json
-from cavefrag.liggghts.runner import job_launch, mpi_launcher
+from cavefrag.liggghts.runner import Launch, mpi_launcher
 
 RANKS_KEY = "cave.dem.ranks"
 """The config key the cave DEM runs are keyed by for their MPI ranks."""
 MEASURED_FOLDERS = ("frames", "energy", "drawn", "top_up")
 """The calibration's dump folders, emptied once its frames are measured (only the result is kept)."""
-
-
-@dataclass(frozen=True)
-class Launch:
-    """A workflow job's share of the machine: its ``threads`` and its ``tasks`` and ``mpi`` resources
-    (None where the rule's resources have none); see :func:`cavefrag.liggghts.runner.job_launch`."""
-
-    threads: int
-    tasks: int | None = None
-    mpi: str | None = None
-
-    @classmethod
-    def of(cls, threads: int, resources: Any) -> Launch:
-        """From a job's threads and its resources (anything with ``.get``, e.g. ``snakemake.resources``)."""
-        return cls(threads, resources.get("tasks"), resources.get("mpi"))
-
-    def ranks(self, settle: Mapping[str, Any]) -> tuple[int, str]:
-        """MPI ranks and launcher of the job; refused unless the ranks are the ``cave.dem.ranks`` of
-        ``settle`` (the settle params, :func:`cavefrag.cave.keys.settle_params`) the run is keyed by."""
-        keyed = (RANKS_KEY, settle["cave"]["dem"]["ranks"])
-        return job_launch(self.threads, self.tasks, self.mpi, keyed=keyed)
 
 
 def liggghts_log_path(log_path: str | Path) -> Path:
@@ -107,7 +85,7 @@ def settle_job(
     """
     setup = CaveSetup.from_config(settle)
     log_sector(log, setup)
-    ranks, launcher = launch.ranks(settle)
+    ranks, launcher = launch.keyed_by(RANKS_KEY, settle["cave"]["dem"]["ranks"])
     log.info("LIGGGHTS on %d MPI rank(s) (launcher %s)", ranks, launcher)
     with mpi_launcher(launcher):
         state = run_settle(setup, Path(restart).parent, liggghts_log_path(log_path), ranks=ranks)
@@ -139,7 +117,7 @@ def draw_job(
         setup.event_steps,
         setup.sample_every_events,
     )
-    ranks, launcher = launch.ranks(settle)
+    ranks, launcher = launch.keyed_by(RANKS_KEY, settle["cave"]["dem"]["ranks"])
     log.info("LIGGGHTS on %d MPI rank(s) (launcher %s)", ranks, launcher)
     with mpi_launcher(launcher):
         record = run_draw(
@@ -200,7 +178,7 @@ def imz_job(
     measured frames (:func:`clear_measured_frames`); returns the record."""
     setup = CaveSetup.from_config(isolated["settle"], isolated["draw"])
     workdir = Path(calibration).parent
-    ranks, launcher = launch.ranks(isolated["settle"])
+    ranks, launcher = launch.keyed_by(RANKS_KEY, isolated["settle"]["cave"]["dem"]["ranks"])
     log.info(
         "isolated draw: one drawpoint in a walled %.0f m sector, %.0f m column, R = %.2f m, opening %.2f m, "
         "%.3g months at %.4g kg/month, on %d MPI rank(s)",

@@ -23,6 +23,7 @@ import time
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 LOG = logging.getLogger(__name__)
 _LOOP = re.compile(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms")
@@ -110,6 +111,26 @@ def job_launch(
             f"--cores {wanted}"
         )
     return ranks, launcher
+
+
+@dataclass(frozen=True)
+class Launch:
+    """A workflow job's share of the machine: its ``threads`` and its ``tasks`` and ``mpi`` resources
+    (None where the rule's resources have none); see :func:`job_launch`."""
+
+    threads: int
+    tasks: int | None = None
+    mpi: str | None = None
+
+    @classmethod
+    def of(cls, threads: int, resources: Any) -> Launch:
+        """From a job's threads and its resources (anything with ``.get``, e.g. ``snakemake.resources``)."""
+        return cls(threads, resources.get("tasks"), resources.get("mpi"))
+
+    def keyed_by(self, key: str, ranks: int) -> tuple[int, str]:
+        """MPI ranks and launcher of the job (:func:`job_launch`); refused unless they are the ``ranks``
+        of the config ``key`` (``cave.dem.ranks``, ``shear_cell.ranks``) its results are keyed by."""
+        return job_launch(self.threads, self.tasks, self.mpi, keyed=(key, ranks))
 
 
 def _job_launch(threads: int, tasks: int | None, mpi: str | None) -> tuple[int, str]:

@@ -19,7 +19,7 @@ import pandas as pd
 
 from cavefrag.core.files import file_record, write_json
 from cavefrag.liggghts.history import write_history
-from cavefrag.liggghts.runner import job_launch, mpi_launcher
+from cavefrag.liggghts.runner import Launch, mpi_launcher
 from cavefrag.shear_cell import lab
 from cavefrag.shear_cell.breakage_calibration import LabMaterial
 from cavefrag.shear_cell.history import history_datasets
@@ -39,12 +39,10 @@ SLIP_SPLIT = "half of each contact's slip work to each particle"
 SLIP_ESTIMATOR = "force-step state (half-step velocities); slip rate = h_hat.v_t - d(mu|F_n|/K_t)/dt"
 
 
-def launch(
-    dem: Mapping[str, Any], threads: int, tasks: int | None, mpi: str | None, log: logging.Logger
-) -> tuple[int, str]:
-    """MPI ranks and launcher of a shear-cell DEM job (:func:`~cavefrag.liggghts.runner.job_launch`,
-    keyed by ``shear_cell.ranks`` of ``dem``), logged."""
-    ranks, launcher = job_launch(threads, tasks, mpi, keyed=("shear_cell.ranks", dem["shear_cell"]["ranks"]))
+def launch(dem: Mapping[str, Any], job: Launch, log: logging.Logger) -> tuple[int, str]:
+    """MPI ranks and launcher of a shear-cell DEM job (:meth:`~cavefrag.liggghts.runner.Launch.keyed_by`
+    ``shear_cell.ranks`` of ``dem``), logged."""
+    ranks, launcher = job.keyed_by("shear_cell.ranks", dem["shear_cell"]["ranks"])
     log.info("LIGGGHTS on %d MPI rank(s) (launcher %s)", ranks, launcher)
     return ranks, launcher
 
@@ -54,9 +52,7 @@ def shear_compact(
     sigma: str | float,
     restart: str | Path,
     summary_json: str | Path,
-    threads: int,
-    tasks: int | None,
-    mpi: str | None,
+    job: Launch,
     log: logging.Logger,
 ) -> dict[str, Any]:
     """Rule ``shear_compact``: compact one sample to σ_N = ``sigma`` (Pa) with LIGGGHTS in the folder
@@ -70,7 +66,7 @@ def shear_compact(
         sigma_n_pa,
         setup.timestep_s,
     )
-    ranks, launcher = launch(dem, threads, tasks, mpi, log)
+    ranks, launcher = launch(dem, job, log)
     with mpi_launcher(launcher):
         summary = run_compaction(setup, sigma_n_pa, workdir, workdir / "compact.liggghts.log", ranks=ranks)
     log.info("compacted: %s", summary)
@@ -85,9 +81,7 @@ def shear_run(
     compact_json: str | Path,
     outputs: Mapping[str, str | Path],
     config_hash: str,
-    threads: int,
-    tasks: int | None,
-    mpi: str | None,
+    job: Launch,
     log: logging.Logger,
 ) -> dict[str, Any]:
     """Rule ``shear_run``: shear the compacted sample (``restart``, its ``compact_json`` summary) at
@@ -101,7 +95,7 @@ def shear_run(
     sigma_n_pa = float(sigma)
     compact = json.loads(Path(compact_json).read_text())
     workdir = Path(restart).parent
-    ranks, launcher = launch(dem, threads, tasks, mpi, log)
+    ranks, launcher = launch(dem, job, log)
     with mpi_launcher(launcher):
         result = run_shear(
             setup, sigma_n_pa, compact["gap_m"], workdir, workdir / "shear.liggghts.log", ranks=ranks

@@ -15,6 +15,7 @@ from cavefrag.cave.isolated_draw import isolated_draw_params
 from cavefrag.cave.keys import draw_params, settle_params
 from cavefrag.cave.setup import CaveSetup
 from cavefrag.config import load_config
+from cavefrag.liggghts.runner import Launch
 
 REPO = Path(__file__).resolve().parents[2]
 LOG = logging.getLogger("cavefrag.tests.jobs")
@@ -58,20 +59,11 @@ def runs(monkeypatch) -> list[tuple]:
     return calls
 
 
-def test_launch_reads_the_resources_and_refuses_ranks_other_than_the_keyed_ones(cfg):
-    settle = settle_params(cfg)
-    launch = jobs.Launch.of(settle["cave"]["dem"]["ranks"], {"tasks": None})
-    assert launch == jobs.Launch(settle["cave"]["dem"]["ranks"])
-    assert launch.ranks(settle)[0] == settle["cave"]["dem"]["ranks"]
-    with pytest.raises(ValueError, match=r"'cave\.dem\.ranks' = 1, but this job got 3 MPI rank"):
-        jobs.Launch(3).ranks(settle)
-
-
 def test_settle_job_writes_the_state_with_its_key_last_and_logs_it(cfg, runs, tmp_path, caplog):
     caplog.set_level(logging.INFO, logger=LOG.name)
     restart, summary = tmp_path / "s" / "settled.restart", tmp_path / "s" / "settle.json"
     state = jobs.settle_job(
-        settle_params(cfg), "abc123", restart, summary, tmp_path / "logs" / "settle.log", jobs.Launch(1), LOG
+        settle_params(cfg), "abc123", restart, summary, tmp_path / "logs" / "settle.log", Launch(1), LOG
     )
     assert runs == [("settle", tmp_path / "s", tmp_path / "logs" / "settle.liggghts.log", 1)]
     written = json.loads(summary.read_text())
@@ -93,7 +85,7 @@ def test_settle_job_writes_the_state_with_its_key_last_and_logs_it(cfg, runs, tm
 def test_settle_job_refuses_other_ranks_before_running(cfg, runs, tmp_path):
     with pytest.raises(ValueError, match=r"cave\.dem\.ranks"):
         jobs.settle_job(settle_params(cfg), "h", tmp_path / "r", tmp_path / "s.json", tmp_path / "l.log",
-                        jobs.Launch(2), LOG)  # fmt: skip
+                        Launch(2), LOG)  # fmt: skip
     assert runs == [] and not (tmp_path / "s.json").exists()
 
 
@@ -107,7 +99,7 @@ def test_draw_job_resumes_beside_the_restart_and_writes_its_summary(cfg, runs, t
         tmp_path / "settle" / "settled.restart",
         summary,
         tmp_path / "draw.log",
-        jobs.Launch(1),
+        Launch(1),
         LOG,
     )
     assert runs == [("draw", tmp_path / "settle", summary.parent, tmp_path / "draw.liggghts.log", 1)]
@@ -147,7 +139,7 @@ def test_imz_job_settles_draws_measures_writes_and_clears(cfg, runs, tmp_path, m
     monkeypatch.setattr(jobs, "read_frames", lambda workdir, setup: ("months", "ids", "positions"))
     monkeypatch.setattr(jobs, "measure", lambda setup, *frames: dict(measured, frames=list(frames)))
     path = tmp_path / "imz" / "calibration.json"
-    record = jobs.imz_job(isolated_draw_params(cfg), "i1", path, tmp_path / "imz.log", jobs.Launch(1), LOG)
+    record = jobs.imz_job(isolated_draw_params(cfg), "i1", path, tmp_path / "imz.log", Launch(1), LOG)
     workdir = path.parent
     assert runs == [
         ("settle", workdir, tmp_path / "settle.liggghts.log", 1),

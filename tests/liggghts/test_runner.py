@@ -15,6 +15,7 @@ import pytest
 from cavefrag.liggghts import runner
 from cavefrag.liggghts.runner import (
     LAUNCHERS,
+    Launch,
     LiggghtsError,
     job_launch,
     liggghts_command,
@@ -192,3 +193,12 @@ def _is_liggghts(proc: Path, deck: Path) -> bool:
     except OSError:
         return False
     return bool(cmdline) and cmdline[0].endswith(b"liggghts") and str(deck).encode() in cmdline
+
+
+def test_a_launch_reads_the_job_resources_and_refuses_ranks_other_than_the_keyed_ones():
+    launch = Launch.of(2, {"tasks": 2, "mpi": "mpirun"})
+    assert launch == Launch(2, 2, "mpirun")
+    assert launch.keyed_by("cave.dem.ranks", 2) == (2, "mpirun")
+    assert Launch.of(1, {}).keyed_by("shear_cell.ranks", 1)[0] == 1
+    with pytest.raises(ValueError, match=r"'cave\.dem\.ranks' = 1, but this job got 3 MPI rank"):
+        Launch(3).keyed_by("cave.dem.ranks", 1)

@@ -14,6 +14,7 @@ import pytest
 
 from cavefrag.core.files import file_record
 from cavefrag.liggghts.history import read_history
+from cavefrag.liggghts.runner import Launch
 from cavefrag.shear_cell import jobs
 from cavefrag.shear_cell.history import HISTORY_UNITS, ShearHistory
 from cavefrag.shear_cell.lab import reference_lab_data_path
@@ -141,9 +142,7 @@ def test_shear_run_writes_the_history_and_summary_and_removes_the_dumps(tmp_path
             tmp_path / "compact.json",
             outputs,
             "hh",
-            1,
-            None,
-            None,
+            Launch(1),
             LOG,
         )
     assert (
@@ -170,9 +169,7 @@ def test_shear_run_refuses_a_servo_that_missed_its_stress(tmp_path, stand_in):
             tmp_path / "compact.json",
             outputs,
             "h",
-            1,
-            None,
-            None,
+            Launch(1),
             LOG,
         )
     assert not outputs["summary"].exists()

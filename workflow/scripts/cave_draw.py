@@ -1,7 +1,8 @@
 """Draw the settled sector by the schedule (LIGGGHTS): sampled frames and the drawn elements."""
 
-from cavefrag.cave.jobs import Launch, draw_job
+from cavefrag.cave.jobs import draw_job
 from cavefrag.core.logsetup import log_to
+from cavefrag.liggghts.runner import Launch
 
 log = log_to(snakemake.log[0])
 draw_job(

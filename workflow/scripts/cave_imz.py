@@ -1,7 +1,8 @@
 """Isolated-draw calibration of the cave DEM (LIGGGHTS): settle, draw and measure the IMZ width."""
 
-from cavefrag.cave.jobs import Launch, imz_job
+from cavefrag.cave.jobs import imz_job
 from cavefrag.core.logsetup import log_to
+from cavefrag.liggghts.runner import Launch
 
 log = log_to(snakemake.log[0])
 imz_job(

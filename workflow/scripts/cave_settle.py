@@ -1,7 +1,8 @@
 """Fill and settle the cave sector (LIGGGHTS); the restart is what every draw of this sector resumes."""
 
-from cavefrag.cave.jobs import Launch, settle_job
+from cavefrag.cave.jobs import settle_job
 from cavefrag.core.logsetup import log_to
+from cavefrag.liggghts.runner import Launch
 
 log = log_to(snakemake.log[0])
 settle_job(

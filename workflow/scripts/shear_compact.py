@@ -1,6 +1,7 @@
 """Compaction of one shear-cell sample to σ_N (LIGGGHTS); writes the restart the shear run resumes."""
 
 from cavefrag.core.logsetup import log_to
+from cavefrag.liggghts.runner import Launch
 from cavefrag.shear_cell.jobs import shear_compact
 
 log = log_to(snakemake.log[0])
@@ -9,8 +10,6 @@ shear_compact(
     snakemake.wildcards.sigma,
     snakemake.output.restart,
     snakemake.output.summary,
-    snakemake.threads,
-    snakemake.resources.get("tasks"),
-    snakemake.resources.get("mpi"),
+    Launch.of(snakemake.threads, snakemake.resources),
     log,
 )

@@ -1,6 +1,7 @@
 """Shear run from the compacted restart, slip-work estimation, HDF5 history; the dumps are removed."""
 
 from cavefrag.core.logsetup import log_to
+from cavefrag.liggghts.runner import Launch
 from cavefrag.shear_cell.jobs import shear_run
 
 log = log_to(snakemake.log[0])
@@ -11,8 +12,6 @@ shear_run(
     snakemake.input.summary,
     snakemake.output,
     snakemake.params.config_hash,
-    snakemake.threads,
-    snakemake.resources.get("tasks"),
-    snakemake.resources.get("mpi"),
+    Launch.of(snakemake.threads, snakemake.resources),
     log,
 )
