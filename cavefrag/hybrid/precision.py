@@ -101,7 +101,9 @@ def figure_error(
 
 def three_digits(name: str, value: float) -> float:
     """A figure without an error estimate: 3 significant digits, percentages also to 0.01 pp."""
-    if not math.isfinite(value) or value == 0.0:
+    if value == 0.0:
+        return 0.0  # never -0.0 (a percentage floored from round-off)
+    if not math.isfinite(value):
         return value
     kept = float(f"{value:.3g}")
     return kept if name in RELATIVE_FIGURES else round(kept, 2)

@@ -18,6 +18,7 @@ from cavefrag.hybrid.precision import (
     p80_text,
     rounded,
     size_grid_error,
+    three_digits,
 )
 from cavefrag.hybrid.windows import Window
 
@@ -98,3 +99,10 @@ def test_a_legend_gives_p80_in_mm_with_the_digits_of_its_error():
 
 def test_a_round_off_below_zero_is_printed_as_zero():
     assert str(honest_round(-1.0e-15, 0.4)) == "0.0"
+
+
+def test_a_zero_figure_is_written_as_zero_never_minus_zero():
+    for name in ("percent_oversize", "p80_m"):
+        kept = three_digits(name, -0.0)
+        assert kept == 0.0 and math.copysign(1.0, kept) == 1.0
+    assert math.isnan(three_digits("p80_m", math.nan))
