@@ -4,6 +4,11 @@ A tiny real shear run of the CI cell is read by :func:`read_shear_run` (one atom
 in memory at a time) and by a frozen copy of the old path below (every frame of both dumps read into
 lists, then dicts of all frames); every array of the two histories must be equal to the last bit, also
 when frames or stress rows are missing, and the checks must raise the same errors.
+
+The frozen copy repeats the reduction of :func:`cavefrag.shear_cell.history.shear_history` (the
+per-sample slip work, the stresses, strain and energies) on purpose, and the ``duplicates`` command
+pairs the two: it is the independent reference the package is checked against, so it must not call
+the package's reduction and must not follow the package when that changes.
 """
 
 from __future__ import annotations
