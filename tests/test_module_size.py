@@ -1,5 +1,6 @@
-"""Small modules with one job (docs/design.md, docs/architecture.md): no module of the library is longer
-than :data:`MAX_LINES` lines; split a longer one along its seams."""
+"""Small modules with one job (docs/design.md, docs/architecture.md): no module of the library, and no
+script or module of ``benchmarks/``, is longer than :data:`MAX_LINES` lines; split a longer one along its
+seams (a benchmark into plain modules next to it, imported as siblings)."""
 
 from __future__ import annotations
 
@@ -7,10 +8,12 @@ from pathlib import Path
 
 import pytest
 
-PACKAGE = Path(__file__).resolve().parents[1] / "cavefrag"
+ROOT = Path(__file__).resolve().parents[1]
+PACKAGE = ROOT / "cavefrag"
+BENCHMARKS = ROOT / "benchmarks"
 
 MAX_LINES = 350
-"""The most lines a module of ``cavefrag`` may have."""
+"""The most lines a module of ``cavefrag`` or a ``.py`` file of ``benchmarks/`` may have."""
 
 
 def line_count(text: str) -> int:
@@ -30,6 +33,12 @@ def too_long(package: Path, limit: int = MAX_LINES) -> list[str]:
 def test_no_module_is_longer_than_the_limit() -> None:
     offenders = too_long(PACKAGE)
     assert not offenders, f"modules longer than {MAX_LINES} lines:\n" + "\n".join(offenders)
+
+
+def test_no_benchmark_is_longer_than_the_limit() -> None:
+    assert len(list(BENCHMARKS.glob("*.py"))) > 10  # the check reads the real folder
+    offenders = too_long(BENCHMARKS)
+    assert not offenders, f"benchmark files longer than {MAX_LINES} lines:\n" + "\n".join(offenders)
 
 
 @pytest.mark.parametrize(
