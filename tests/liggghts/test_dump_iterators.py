@@ -8,9 +8,6 @@ the error, which is the list reader's), and hold about one frame in memory at a 
 
 from __future__ import annotations
 
-import shutil
-import struct
-import subprocess
 import tracemalloc
 from collections.abc import Callable, Iterator
 from pathlib import Path
@@ -27,31 +24,15 @@ from cavefrag.liggghts.dumps import (
     read_dump_file,
     read_text_dump,
 )
+from tests.liggghts.dump_samples import ATOM_COLUMNS, binary_frame, frame_offsets, run_dumps_deck
 
-DECK = Path(__file__).parent / "data" / "liggghts" / "in.dumps"
-ATOM_COLUMNS = ("id", "type", "radius", "mass", "x", "y", "z", "vx", "vy", "vz", "omegax", "omegay", "omegaz")
 CHUNKS = [1, 7, 4096, 1 << 20]  # bytes iter_text_dump reads at a time: ITEM: split, frames across reads
-
-
-def _liggghts_command(nprocs: int) -> list[str]:
-    command = ["liggghts", "-in", str(DECK), "-log", "log.txt", "-echo", "none", "-screen", "screen.txt"]
-    if nprocs == 1:
-        return command
-    return ["mpirun", "--allow-run-as-root", "--oversubscribe", "-np", str(nprocs), *command]
 
 
 @pytest.fixture(scope="module", params=[1, 2], ids=["1rank", "2ranks"])
 def post(request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory) -> Path:
     """Directory ``post`` with the dumps of one LIGGGHTS run of in.dumps (about a second)."""
-    nprocs = request.param
-    if shutil.which("liggghts") is None:
-        pytest.skip("liggghts not installed")
-    if nprocs > 1 and shutil.which("mpirun") is None:
-        pytest.skip("mpirun not installed")
-    workdir = tmp_path_factory.mktemp(f"iter_{nprocs}rank")
-    (workdir / "post").mkdir()
-    subprocess.run(_liggghts_command(nprocs), cwd=workdir, check=True, timeout=120, capture_output=True)
-    return workdir / "post"
+    return run_dumps_deck(request.param, tmp_path_factory.mktemp(f"iter_{request.param}rank"))
 
 
 def assert_same_frames(new: Iterator[DumpFrame], old: list[DumpFrame]) -> None:
@@ -84,14 +65,6 @@ def _steps_before_error(frames: Iterator[DumpFrame]) -> tuple[list[int], str]:
     return steps, str(info.value)
 
 
-def _frame_offsets(content: bytes) -> list[int]:
-    offsets, pos = [], content.find(b"ITEM: TIMESTEP")
-    while pos >= 0:
-        offsets.append(pos)
-        pos = content.find(b"ITEM: TIMESTEP", pos + 1)
-    return offsets
-
-
 # ------------------------------------------------------------------------------------- real LIGGGHTS
 
 
@@ -116,7 +89,7 @@ def test_iterators_give_the_list_readers_frames(post: Path) -> None:
 @pytest.mark.liggghts
 def test_cut_or_corrupt_real_dumps_fail_like_the_list_readers(post: Path, tmp_path: Path) -> None:
     content = (post / "atoms.txt").read_bytes()
-    starts = _frame_offsets(content)
+    starts = frame_offsets(content)
     lines = content[starts[2] : starts[3]].split(b"\n")
     row = 9 + 5
     variants = {
@@ -151,16 +124,6 @@ def test_cut_or_corrupt_real_dumps_fail_like_the_list_readers(post: Path, tmp_pa
 # ---------------------------------------------------------------------------------------- synthetic
 
 
-def _binary_frame(step: int, data: np.ndarray, nchunk: int = 1, tilt: tuple | None = None) -> bytes:
-    """One frame in the LIGGGHTS 3.8 binary dump custom layout, rows split into ``nchunk`` chunks."""
-    head = struct.pack("<qqi6i6d", step, data.shape[0], tilt is not None, 0, 0, 0, 0, 1, 1, 0, 1, 0, 2, 0, 3)
-    if tilt is not None:
-        head += struct.pack("<3d", *tilt)
-    head += struct.pack("<ii", data.shape[1], nchunk)
-    chunks = np.array_split(data, nchunk)
-    return head + b"".join(struct.pack("<i", c.size) + c.astype("<f8").tobytes() for c in chunks)
-
-
 def _text_frame(step: int, data: np.ndarray) -> bytes:
     columns = " ".join(f"c_{k}" for k in range(data.shape[1]))
     header = f"ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ENTRIES\n{data.shape[0]}\nITEM: BOX BOUNDS pp pp ff\n"
@@ -179,10 +142,10 @@ def test_binary_frames_before_a_truncated_frame_come_out_first(tmp_path: Path) -
     rng = np.random.default_rng(3)
     data = [rng.standard_normal((n, 3)) for n in (4, 0, 6, 5)]
     frames = [
-        _binary_frame(0, data[0]),
-        _binary_frame(10, data[1], nchunk=2),
-        _binary_frame(20, data[2], nchunk=3, tilt=(0.1, 0.2, 0.3)),
-        _binary_frame(30, data[3]),
+        binary_frame(0, data[0]),
+        binary_frame(10, data[1], nchunk=2),
+        binary_frame(20, data[2], nchunk=3, tilt=(0.1, 0.2, 0.3)),
+        binary_frame(30, data[3]),
     ]
     whole = tmp_path / "whole.bin"
     whole.write_bytes(b"".join(frames))
@@ -273,7 +236,7 @@ def test_iterators_hold_about_one_frame_in_memory(tmp_path: Path) -> None:
     binary, text = tmp_path / "big.bin", tmp_path / "big.txt"
     with binary.open("wb") as out:
         for k in range(n_frames):
-            out.write(_binary_frame(k, block + k, nchunk=2))
+            out.write(binary_frame(k, block + k, nchunk=2))
     text_frame = _text_frame(0, block)
     with text.open("wb") as out:
         for k in range(n_frames):

@@ -1,16 +1,15 @@
 """Dump readers (cavefrag.liggghts.dumps) against real LIGGGHTS 3.8 output and small synthetic files.
 
-The LIGGGHTS tests run tests/data/liggghts/in.dumps once per module on 1 MPI rank and once on 2 ranks
-(about a second each): ~600 spheres fall onto a frozen layer, the top of the column is deleted between
-two runs, and the same atoms are dumped as full-precision text, default-format text, binary, per-rank
-(``%``) and per-step (``*``) files, plus a ``dump local`` of ``compute pair/gran/local``.
+The LIGGGHTS tests run tests/liggghts/data/liggghts/in.dumps once per module on 1 MPI rank and once on 2
+ranks (about a second each; tests/liggghts/dump_samples.py): ~600 spheres fall onto a frozen layer, the
+top of the column is deleted between two runs, and the same atoms are dumped as full-precision text,
+default-format text, binary, per-rank (``%``) and per-step (``*``) files, plus a ``dump local`` of
+``compute pair/gran/local``.
 """
 
 from __future__ import annotations
 
-import shutil
 import struct
-import subprocess
 from pathlib import Path
 
 import numpy as np
@@ -25,9 +24,8 @@ from cavefrag.liggghts.dumps import (
     read_dump,
     read_text_dump,
 )
+from tests.liggghts.dump_samples import ATOM_COLUMNS, binary_frame, frame_offsets, run_dumps_deck
 
-DECK = Path(__file__).parent / "data" / "liggghts" / "in.dumps"
-ATOM_COLUMNS = ("id", "type", "radius", "mass", "x", "y", "z", "vx", "vy", "vz", "omegax", "omegay", "omegaz")
 PGL_COLUMNS = tuple(f"c_pgl[{i}]" for i in range(1, 26))
 # compute pair/gran/local id pos vel force_normal force_tangential history delta, output order:
 # pos 1-6, vel 7-12, id 13-15 (id1 id2 periodic flag), force_normal 16-18, force_tangential 19-21,
@@ -39,26 +37,11 @@ PGL_DELTA = "c_pgl[25]"
 FRAME3_STEP = 200  # dump every 50 steps from step 50
 
 
-def _liggghts_command(nprocs: int) -> list[str]:
-    # "-screen none" would crash LIGGGHTS 3.8: fix insert/pack prints to the screen (Region::reset_random)
-    command = ["liggghts", "-in", str(DECK), "-log", "log.txt", "-echo", "none", "-screen", "screen.txt"]
-    if nprocs == 1:
-        return command
-    return ["mpirun", "--allow-run-as-root", "--oversubscribe", "-np", str(nprocs), *command]
-
-
 @pytest.fixture(scope="module", params=[1, 2], ids=["1rank", "2ranks"])
 def run(request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, int]:
     """Directory ``post`` with the dumps of one LIGGGHTS run of in.dumps, and the number of MPI ranks."""
     nprocs = request.param
-    if shutil.which("liggghts") is None:
-        pytest.skip("liggghts not installed")
-    if nprocs > 1 and shutil.which("mpirun") is None:
-        pytest.skip("mpirun not installed")
-    workdir = tmp_path_factory.mktemp(f"liggghts_{nprocs}rank")
-    (workdir / "post").mkdir()
-    subprocess.run(_liggghts_command(nprocs), cwd=workdir, check=True, timeout=120, capture_output=True)
-    return workdir / "post", nprocs
+    return run_dumps_deck(nprocs, tmp_path_factory.mktemp(f"liggghts_{nprocs}rank")), nprocs
 
 
 def _atom_counts(post: Path) -> dict[int, int]:
@@ -77,15 +60,6 @@ def _assert_same_frames(a: list[DumpFrame], b: list[DumpFrame]) -> None:
         assert fa.columns == fb.columns
         np.testing.assert_array_equal(fa.box_m, fb.box_m)
         np.testing.assert_array_equal(fa.data, fb.data)
-
-
-def _frame_offsets(content: bytes) -> list[int]:
-    """Byte offsets of the ``ITEM: TIMESTEP`` lines of a text dump."""
-    offsets, pos = [], content.find(b"ITEM: TIMESTEP")
-    while pos >= 0:
-        offsets.append(pos)
-        pos = content.find(b"ITEM: TIMESTEP", pos + 1)
-    return offsets
 
 
 def _binary_headers(path: Path) -> list[tuple[int, int, int, list[int]]]:
@@ -232,7 +206,7 @@ def test_merge_rejects_duplicate_ids_and_missing_frames(run: tuple[Path, int], t
         read_dump([post / "atoms.txt", post / "atoms_0.txt"])
     content = (post / "atoms_0.txt").read_bytes()
     short = tmp_path / "atoms_1.txt"
-    short.write_bytes(content[: _frame_offsets(content)[-1]])  # cut at a frame boundary: a valid file
+    short.write_bytes(content[: frame_offsets(content)[-1]])  # cut at a frame boundary: a valid file
     assert len(read_dump(short)) == 6
     with pytest.raises(ValueError, match="step 350 found in 1 files"):
         read_dump([post / "atoms.txt", short])
@@ -242,7 +216,7 @@ def test_merge_rejects_duplicate_ids_and_missing_frames(run: tuple[Path, int], t
 def test_truncated_text_dump(run: tuple[Path, int], tmp_path: Path) -> None:
     post, _ = run
     content = (post / "atoms.txt").read_bytes()
-    starts = _frame_offsets(content)
+    starts = frame_offsets(content)
     cuts = {
         "mid-frame": (starts[3] + starts[4]) // 2,
         "after a full row": content.rfind(b"\n", 0, starts[4] - 1) + 1,
@@ -270,7 +244,7 @@ def _replace_token(line: bytes, index: int, token: bytes) -> bytes:
 def test_malformed_text_dump(run: tuple[Path, int], tmp_path: Path) -> None:
     post, _ = run
     content = (post / "atoms.txt").read_bytes()
-    starts = _frame_offsets(content)
+    starts = frame_offsets(content)
     lines = content[starts[2] : starts[3]].split(b"\n")
     row = 9 + 5  # 9 header lines, then row 5 of frame 2
     edits = {
@@ -383,22 +357,12 @@ def test_merge_sorts_by_id(tmp_path: Path) -> None:
     np.testing.assert_array_equal(frame.data, [[1, 0.1], [2, 0.2], [3, 0.3]])
 
 
-def _binary_frame(step: int, data: np.ndarray, nchunk: int, tilt: tuple[float, ...] | None = None) -> bytes:
-    """One frame in the LIGGGHTS 3.8 binary dump custom layout, rows split into ``nchunk`` chunks."""
-    head = struct.pack("<qqi6i6d", step, data.shape[0], tilt is not None, 0, 0, 0, 0, 1, 1, 0, 1, 0, 2, 0, 3)
-    if tilt is not None:
-        head += struct.pack("<3d", *tilt)
-    head += struct.pack("<ii", data.shape[1], nchunk)
-    chunks = np.array_split(data, nchunk)
-    return head + b"".join(struct.pack("<i", c.size) + c.astype("<f8").tobytes() for c in chunks)
-
-
 def test_binary_chunks_and_triclinic_box(tmp_path: Path) -> None:
     rng = np.random.default_rng(1)
     data = [rng.standard_normal((n, 3)) for n in (5, 0, 7)]
     path = tmp_path / "synthetic.bin"
-    frames_bytes = [_binary_frame(10 * k, d, nchunk=k + 1) for k, d in enumerate(data)]
-    path.write_bytes(b"".join(frames_bytes) + _binary_frame(30, data[0], 2, tilt=(0.1, 0.2, 0.3)))
+    frames_bytes = [binary_frame(10 * k, d, nchunk=k + 1) for k, d in enumerate(data)]
+    path.write_bytes(b"".join(frames_bytes) + binary_frame(30, data[0], 2, tilt=(0.1, 0.2, 0.3)))
     frames = read_binary_dump(path, ("a", "b", "c"))
     assert [(f.step, f.n_rows) for f in frames] == [(0, 5), (10, 0), (20, 7), (30, 5)]
     for frame, expected in zip(frames, [*data, data[0]], strict=True):
