@@ -38,6 +38,7 @@ def collected() -> set[str]:
     return {line for line in result.stdout.splitlines() if "::" in line}
 
 
+@pytest.mark.slow  # one pytest --collect-only of the table's files (a few seconds)
 @pytest.mark.parametrize("test", PINNED_TESTS, ids=lambda t: t.function)
 def test_every_pinned_test_has_exactly_the_nodes_of_the_table(test: PinnedTest, collected: set[str]) -> None:
     prefix = f"{test.path}::{test.function}"

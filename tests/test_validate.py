@@ -6,6 +6,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 REPO = Path(__file__).resolve().parents[1]
 
 
@@ -14,6 +16,7 @@ def validate(*paths: str | Path) -> subprocess.CompletedProcess:
     return subprocess.run(command, cwd=REPO, capture_output=True, text=True, check=False, timeout=60)
 
 
+@pytest.mark.slow
 def test_shipped_configs_pass():
     for files in (["config/config.yaml"], ["config/ci.yaml"], ["config/config.yaml", "config/ci.yaml"],
                   ["config/mines/deep_strong.yaml"], ["config/mines/shallow_weak.yaml"]):  # fmt: skip

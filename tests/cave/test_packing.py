@@ -91,6 +91,7 @@ def test_the_same_seed_gives_the_same_packing_and_streams_differ():
     assert not np.allclose(one.positions_m, other.positions_m)
 
 
+@pytest.mark.slow
 def test_a_count_the_slab_cannot_take_is_refused():
     box = slab(z1=12.0)
     with pytest.raises(ValueError, match=r"only \d+ of 200 large elements \(R = 1.73 m\) fit among 0 others"):

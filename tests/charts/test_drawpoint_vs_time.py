@@ -64,6 +64,7 @@ def chart(folder, bands, keep_figure, log=LOG):
     return path, ax
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("with_bands", [True, False], ids=["bands", "no bands"])
 def test_every_curve_is_read_and_labelled(files, grid, keep_figure, caplog, with_bands):
     caplog.set_level(logging.INFO, logger=LOG.name)

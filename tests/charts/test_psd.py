@@ -44,6 +44,7 @@ def measured_points(grid, retained, seed):
     return m.sizes_m, m.passing
 
 
+@pytest.mark.slow
 def test_drawpoint_vs_time_chart(tmp_path, psds, keep_figure):
     grid, passing, retained = psds
     windows = [(k, passing[k]) for k in ("drawpoint 0–6 mo", "drawpoint 6–12 mo")]
@@ -77,6 +78,7 @@ def test_drawpoint_vs_time_chart(tmp_path, psds, keep_figure):
     assert "mm" in ax.get_xlabel() and "%" in ax.get_ylabel()
 
 
+@pytest.mark.slow
 def test_drawpoint_chart_without_extras_and_unpaired_measured(tmp_path, psds):
     grid, passing, retained = psds
     windows = [(k, passing[k]) for k in ("drawpoint 0–6 mo", "drawpoint 6–12 mo")]
@@ -137,6 +139,7 @@ def test_drawpoint_chart_refuses_bad_input(tmp_path, psds, change, match):
 # -- cave to mill ------------------------------------------------------------------------------------
 
 
+@pytest.mark.slow
 def test_cave_to_mill_dem_chart(tmp_path, psds, keep_figure):
     grid, passing, retained = psds
     order = ("primary", "drawpoint 0–6 mo", "drawpoint 6–12 mo", "jaw crusher", "stockpile", "SAG feed")
@@ -155,6 +158,7 @@ def test_cave_to_mill_dem_chart(tmp_path, psds, keep_figure):
     assert ax.get_xscale() == "log" and "mm" in ax.get_xlabel() and "%" in ax.get_ylabel()
 
 
+@pytest.mark.slow
 def test_cave_to_mill_dem_chart_without_measured(tmp_path, psds):
     grid, passing, _ = psds
     cave_to_mill_dem_chart(grid.upper_m, [("primary", passing["primary"])], tmp_path / "c.png")

@@ -30,6 +30,7 @@ def slab():
     return x, z, radius, strain, outline
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("log", [False, True], ids=["linear", "log"])
 def test_sector_section_chart(tmp_path, keep_figure, slab, log):
     x, z, radius, strain, outline = slab
@@ -52,12 +53,14 @@ def test_sector_section_chart(tmp_path, keep_figure, slab, log):
     assert to_rgba(floor.get_color()) == to_rgba("grey")
 
 
+@pytest.mark.slow
 def test_sector_section_chart_without_outline(tmp_path, slab):
     x, z, radius, _, _ = slab
     sector_section_chart(x, z, radius, z, tmp_path / "z.png", label="height", unit="m")
     assert_png(tmp_path / "z.png", section_pixels(x, z, radius, None))
 
 
+@pytest.mark.slow
 def test_a_zone_section_colours_each_element_by_its_zone_name(tmp_path, keep_figure, slab):
     x, z, radius, _, outline = slab
     codes = (np.arange(x.size) % 3).astype(float)
