@@ -85,8 +85,7 @@ def settle_job(
     """
     setup = CaveSetup.from_config(settle)
     log_sector(log, setup)
-    ranks, launcher = launch.keyed_by(RANKS_KEY, settle["cave"]["dem"]["ranks"])
-    log.info("LIGGGHTS on %d MPI rank(s) (launcher %s)", ranks, launcher)
+    ranks, launcher = launch.keyed_by(RANKS_KEY, settle["cave"]["dem"]["ranks"], log)
     with mpi_launcher(launcher):
         state = run_settle(setup, Path(restart).parent, liggghts_log_path(log_path), ranks=ranks)
     state["config_hash"] = config_hash
@@ -117,8 +116,7 @@ def draw_job(
         setup.event_steps,
         setup.sample_every_events,
     )
-    ranks, launcher = launch.keyed_by(RANKS_KEY, settle["cave"]["dem"]["ranks"])
-    log.info("LIGGGHTS on %d MPI rank(s) (launcher %s)", ranks, launcher)
+    ranks, launcher = launch.keyed_by(RANKS_KEY, settle["cave"]["dem"]["ranks"], log)
     with mpi_launcher(launcher):
         record = run_draw(
             setup, Path(restart).parent, Path(summary).parent, liggghts_log_path(log_path), ranks=ranks

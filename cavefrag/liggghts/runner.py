@@ -127,10 +127,14 @@ class Launch:
         """From a job's threads and its resources (anything with ``.get``, e.g. ``snakemake.resources``)."""
         return cls(threads, resources.get("tasks"), resources.get("mpi"))
 
-    def keyed_by(self, key: str, ranks: int) -> tuple[int, str]:
-        """MPI ranks and launcher of the job (:func:`job_launch`); refused unless they are the ``ranks``
-        of the config ``key`` (``cave.dem.ranks``, ``shear_cell.ranks``) its results are keyed by."""
-        return job_launch(self.threads, self.tasks, self.mpi, keyed=(key, ranks))
+    def keyed_by(self, key: str, ranks: int, log: logging.Logger | None = None) -> tuple[int, str]:
+        """MPI ranks and launcher of the job (:func:`job_launch`), logged to ``log`` when given; refused
+        unless they are the ``ranks`` of the config ``key`` (``cave.dem.ranks``, ``shear_cell.ranks``)
+        its results are keyed by."""
+        launched = job_launch(self.threads, self.tasks, self.mpi, keyed=(key, ranks))
+        if log is not None:
+            log.info("LIGGGHTS on %d MPI rank(s) (launcher %s)", *launched)
+        return launched
 
 
 def _job_launch(threads: int, tasks: int | None, mpi: str | None) -> tuple[int, str]:

@@ -42,9 +42,7 @@ SLIP_ESTIMATOR = "force-step state (half-step velocities); slip rate = h_hat.v_t
 def launch(dem: Mapping[str, Any], job: Launch, log: logging.Logger) -> tuple[int, str]:
     """MPI ranks and launcher of a shear-cell DEM job (:meth:`~cavefrag.liggghts.runner.Launch.keyed_by`
     ``shear_cell.ranks`` of ``dem``), logged."""
-    ranks, launcher = job.keyed_by("shear_cell.ranks", dem["shear_cell"]["ranks"])
-    log.info("LIGGGHTS on %d MPI rank(s) (launcher %s)", ranks, launcher)
-    return ranks, launcher
+    return job.keyed_by("shear_cell.ranks", dem["shear_cell"]["ranks"], log)
 
 
 def shear_compact(
