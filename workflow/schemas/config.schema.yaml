@@ -308,6 +308,12 @@ properties:
         maximum: 20
         default: 1.5
         description: fragments above this size need secondary breaking at the drawpoint (m); reported as % oversize
+      fragment_shape_factor:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1
+        default: 0.524
+        description: "fragment volume-shape factor k_v = V/d³, d the sieve size (-); 0.524 = π/6, a sphere of the class's size; flatter rock fragments have a smaller k_v and so more fragments per kt (the forecast's oversize fragments per kt, docs/forecast.md)"
       sector:
         type: object
         additionalProperties: false

@@ -1,0 +1,92 @@
+"""Rule ``forecast`` as a workflow job: the per-drawpoint, per-period forecast and the SAG-feed forecast
+from the hybrid prediction's files (``workflow/scripts/forecast.py`` calls it; docs/forecast.md).
+
+Plain arguments: paths, the rule's params, a logger; the rule's named outputs are any mapping of name
+→ path (Snakemake's ``snakemake.output`` is one).
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from cavefrag.comminution.psd_table import read_psd_csv
+from cavefrag.core.files import write_dataframe_csv, write_json
+from cavefrag.hybrid.forecast import (
+    KG_PER_T,
+    columns_description,
+    drawpoint_forecast,
+    long_table,
+    sag_feed_table,
+)
+from cavefrag.hybrid.windows import reporting_windows
+
+Outputs = Mapping[str, str | Path]
+"""The rule's named outputs: ``drawpoints``, ``long``, ``columns``, ``sag_feed`` → path."""
+
+MASS_TOLERANCE = 1e-9
+"""Largest relative difference of a period's tonnes between the drawpoint PSDs and the drawn elements."""
+
+
+def check_period_tonnes(wide: pd.DataFrame, drawn: pd.DataFrame, labels: Sequence[str]) -> None:
+    """Each period's tonnes (Σ over drawpoints) against the drawn elements of its window; raise if the
+    two files disagree (they come from different runs)."""
+    for k, label in enumerate(labels):
+        table_t = math.fsum(wide.loc[wide["period"] == label, "tonnes_t"])
+        drawn_t = math.fsum(drawn.loc[drawn["window"] == k, "mass_kg"]) / KG_PER_T
+        if not abs(table_t - drawn_t) <= MASS_TOLERANCE * max(drawn_t, 1.0):
+            raise ValueError(
+                f"period {label}: the drawpoint PSDs hold {table_t:.6g} t, the drawn elements "
+                f"{drawn_t:.6g} t: cave/drawpoint_psds.csv and drawn_elements.csv are from different runs"
+            )
+
+
+def period_summary(wide: pd.DataFrame, label: str) -> str:
+    """One log line of a period: its tonnes, the coarsest drawpoint by P80, total oversize tonnes."""
+    rows = wide[wide["period"] == label]
+    drew = rows[rows["tonnes_t"] > 0.0]
+    if drew.empty:
+        return f"period {label}: nothing drawn"
+    coarsest = drew.loc[drew["p80_m"].idxmax()]
+    return (
+        f"period {label}: {rows['tonnes_t'].sum():.6g} t from {len(drew)} drawpoint(s); coarsest "
+        f"{coarsest['drawpoint']} P80 {1000.0 * coarsest['p80_m']:.0f} mm; oversize "
+        f"{np.nansum(rows['oversize_t']):.6g} t"
+    )
+
+
+def forecast_job(
+    drawpoint_psds: str | Path,
+    drawn_elements: str | Path,
+    draw_log: str | Path,
+    sag_feed: Sequence[str | Path],
+    params: Mapping[str, Any],
+    outputs: Outputs,
+    log: logging.Logger,
+) -> pd.DataFrame:
+    """Rule ``forecast``: write ``drawpoints`` (the wide table), ``long`` (its tidy form), ``columns``
+    (its columns' units and meanings) and ``sag_feed`` (one PSD CSV per window of
+    ``params["report_months"]``, in order); return the wide table. ``params`` also holds the keys of
+    :func:`cavefrag.hybrid.forecast.drawpoint_forecast`."""
+    windows = reporting_windows(params["report_months"])
+    labels = [w.label for w in windows]
+    drawn = pd.read_csv(drawn_elements)
+    wide = drawpoint_forecast(pd.read_csv(drawpoint_psds), drawn, pd.read_csv(draw_log), windows, params)
+    check_period_tonnes(wide, drawn, labels)
+    write_dataframe_csv(outputs["drawpoints"], wide)
+    write_dataframe_csv(outputs["long"], long_table(wide))
+    write_json(outputs["columns"], columns_description())
+    feed = sag_feed_table([read_psd_csv(p) for p in sag_feed], windows, params["oversize_m"])
+    write_dataframe_csv(outputs["sag_feed"], feed)
+    for label in labels:
+        log.info("%s", period_summary(wide, label))
+    return wide
+
+
+__all__ = ["check_period_tonnes", "forecast_job", "period_summary"]
