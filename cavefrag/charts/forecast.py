@@ -1,0 +1,162 @@
+"""Charts of the per-drawpoint forecast (docs/forecast.md): a heat map of drawpoint × period (P80 and
+% oversize, the values in the cells) and small multiples of each drawpoint's PSD per period. They read
+the tables of rule ``forecast`` (``forecast/drawpoints.csv``) and ``cave/drawpoint_psds.csv``."""
+
+from __future__ import annotations
+
+import logging
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+
+from cavefrag.charts.common import MM_PER_M, save_png
+from cavefrag.comminution import psd
+from cavefrag.hybrid.forecast import drawpoint_arrays, drawpoint_name
+
+HEATMAP_COLUMNS = ("drawpoint", "period", "p80_m", "percent_oversize")
+PANELS_PER_ROW = 4
+
+
+def heatmap_figsize(n_drawpoints: int, n_periods: int) -> tuple[float, float]:
+    """Figure size (in) of the heat map: two panels side by side, one row per drawpoint."""
+    return (4.0 + 2.4 * n_periods, 2.2 + 0.45 * n_drawpoints)
+
+
+def psds_figsize(n_drawpoints: int) -> tuple[float, float]:
+    """Figure size (in) of the small multiples: :data:`PANELS_PER_ROW` panels a row at most."""
+    columns = min(n_drawpoints, PANELS_PER_ROW)
+    rows = -(-n_drawpoints // PANELS_PER_ROW)
+    return (1.0 + 3.2 * columns, 1.0 + 2.8 * rows)
+
+
+def _grid_of(table: pd.DataFrame, column: str, drawpoints: list[str], periods: list[str]) -> np.ndarray:
+    return (
+        table.pivot(index="drawpoint", columns="period", values=column)
+        .loc[drawpoints, periods]
+        .to_numpy(float)
+    )
+
+
+def forecast_heatmap(table: pd.DataFrame, path: str | Path, *, title: str = "") -> Path:
+    """Drawpoint × period heat maps of P80 (mm) and % oversize from the wide forecast table, each value
+    written in its cell ("–" where the drawpoint drew nothing)."""
+    missing = [c for c in HEATMAP_COLUMNS if c not in table.columns]
+    if missing:
+        raise ValueError(f"the forecast table lacks column(s) {missing}; expected forecast/drawpoints.csv")
+    if table.empty:
+        raise ValueError("the forecast table is empty")
+    drawpoints = list(dict.fromkeys(table["drawpoint"]))
+    periods = list(dict.fromkeys(table["period"]))
+    panels = (
+        ("P80", _grid_of(table, "p80_m", drawpoints, periods) * MM_PER_M, "P80 (mm)", "viridis", "{:.0f}"),
+        (
+            "% oversize",
+            _grid_of(table, "percent_oversize", drawpoints, periods),
+            "oversize (% of mass)",
+            "magma_r",
+            "{:.1f}",
+        ),
+    )
+    fig, axes = plt.subplots(
+        1, 2, figsize=heatmap_figsize(len(drawpoints), len(periods)), constrained_layout=True
+    )
+    for ax, (name, values, unit, cmap, fmt) in zip(axes, panels, strict=True):
+        shown = np.ma.masked_invalid(values)
+        image = ax.imshow(shown, cmap=plt.get_cmap(cmap).with_extremes(bad="0.9"), aspect="auto")
+        low, high = (np.nanmin(values), np.nanmax(values)) if np.isfinite(values).any() else (0.0, 1.0)
+        for (i, j), value in np.ndenumerate(values):
+            lower_half = (value - low) / ((high - low) or 1.0) < 0.5  # dark in viridis, light in magma_r
+            colour = "white" if np.isfinite(value) and lower_half == (cmap == "viridis") else "black"
+            ax.text(
+                j,
+                i,
+                fmt.format(value) if np.isfinite(value) else "–",
+                ha="center",
+                va="center",
+                fontsize="small",
+                color=colour,
+            )
+        ax.set_xticks(range(len(periods)), periods)
+        ax.set_yticks(range(len(drawpoints)), drawpoints)
+        ax.set_xlabel("period (months of the mine)")
+        ax.set_ylabel("drawpoint")
+        ax.set_title(name, fontsize="medium")
+        bar = fig.colorbar(image, ax=ax, label=unit)
+        bar.ax.yaxis.get_major_formatter().set_useOffset(False)
+    if title:
+        fig.suptitle(title)
+    return save_png(fig, path)
+
+
+def drawpoint_psds_chart(drawpoint_psds: pd.DataFrame, path: str | Path, *, title: str = "") -> Path:
+    """One panel per drawpoint: cumulative % passing against size (mm, log), one curve per period of
+    ``cave/drawpoint_psds.csv`` (a period the drawpoint drew nothing in has no curve)."""
+    if drawpoint_psds.empty:
+        raise ValueError("the drawpoint PSD table is empty")
+    if "window" not in drawpoint_psds.columns:
+        raise ValueError("the drawpoint PSD table lacks column 'window'; expected cave/drawpoint_psds.csv")
+    labels = list(dict.fromkeys(drawpoint_psds["window"]))
+    grid, retained, mass = drawpoint_arrays(drawpoint_psds, labels)
+    n_dp = mass.shape[1]
+    columns = min(n_dp, PANELS_PER_ROW)
+    rows = -(-n_dp // PANELS_PER_ROW)
+    fig, axes = plt.subplots(
+        rows,
+        columns,
+        figsize=psds_figsize(n_dp),
+        sharex=True,
+        sharey=True,
+        squeeze=False,
+        constrained_layout=True,
+    )
+    size_mm = grid.upper_m * MM_PER_M
+    for dp, ax in enumerate(axes.ravel()):
+        if dp >= n_dp:
+            ax.set_visible(False)
+            continue
+        for k, label in enumerate(labels):
+            if mass[k, dp] > 0.0:
+                ax.plot(
+                    size_mm,
+                    100.0 * psd.passing(retained[k, dp]),
+                    marker=".",
+                    ms=3,
+                    color=f"C{k}",
+                    label=label,
+                )
+        ax.set_xscale("log")
+        ax.set_title(drawpoint_name(dp), fontsize="medium")
+        ax.grid(True, which="both", alpha=0.3)
+        if dp % columns == 0:
+            ax.set_ylabel("cumulative passing (%)")
+        if dp >= n_dp - columns:
+            ax.set_xlabel("size (mm)")
+    axes.ravel()[0].legend(fontsize="small", title="period")
+    if title:
+        fig.suptitle(title)
+    return save_png(fig, path)
+
+
+def forecast_charts(
+    drawpoints_csv: str | Path,
+    drawpoint_psds_csv: str | Path,
+    *,
+    heatmap: str | Path,
+    psds: str | Path,
+    description: str,
+    log: logging.Logger,
+) -> None:
+    """Rule ``forecast``'s charts from its wide table and the drawpoint PSDs, titled by ``description``."""
+    forecast_heatmap(pd.read_csv(drawpoints_csv), heatmap, title=f"{description}: forecast per drawpoint")
+    drawpoint_psds_chart(
+        pd.read_csv(drawpoint_psds_csv), psds, title=f"{description}: drawpoint PSDs per period"
+    )
+    log.info("forecast charts: %s, %s", heatmap, psds)
+
+
+__all__ = ["drawpoint_psds_chart", "forecast_charts", "forecast_heatmap", "heatmap_figsize", "psds_figsize"]
