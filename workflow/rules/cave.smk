@@ -204,6 +204,46 @@ if DEM_CAVE:
         script:
             "../scripts/xi_backanalysis.py"
 
+    rule forecast:
+        input:
+            drawpoint_psds=f"{RESULTS}/cave/drawpoint_psds.csv",
+            drawn=f"{RESULTS}/cave/drawn_elements.csv",
+            draw_log=f"{HISTORIES_DIR}/draw_log.csv",
+            sag_feed=[psd_csv(SAG_FEED_STAGE, w) for w in WINDOWS],
+        output:
+            drawpoints=f"{RESULTS}/forecast/drawpoints.csv",
+            long=f"{RESULTS}/forecast/drawpoints_long.csv",
+            columns=f"{RESULTS}/forecast/drawpoints_columns.json",
+            sag_feed=f"{RESULTS}/forecast/sag_feed.csv",
+            heatmap=report(
+                f"{RESULTS}/charts/forecast_heatmap.png",
+                caption="../report/forecast.rst",
+                category="Cave",
+            ),
+            psds=report(
+                f"{RESULTS}/charts/drawpoint_psds.png",
+                caption="../report/forecast.rst",
+                category="Cave",
+            ),
+        log:
+            f"{LOGS}/forecast.log",
+        benchmark:
+            f"{RESULTS}/benchmarks/forecast.tsv"
+        conda:
+            "../envs/cavefrag.yaml"
+        threads: 1
+        params:
+            report_months=config["mine"]["report_months"],
+            rock_density_kg_m3=config["mine"]["rock_density_kg_m3"],
+            bulk_porosity=config["mine"]["bulk_porosity"],
+            oversize_m=config["cave"]["oversize_m"],
+            fragment_shape_factor=config["cave"]["fragment_shape_factor"],
+            spacing_x_m=config["cave"]["sector"]["spacing_x_m"],
+            spacing_y_m=config["cave"]["sector"]["spacing_y_m"],
+            description=config["mine"].get("description", MINE),
+        script:
+            "../scripts/forecast.py"
+
     rule cave_sections:
         input:
             histories=f"{HISTORIES_DIR}/histories.h5",

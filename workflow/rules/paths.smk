@@ -105,6 +105,12 @@ CAVE_OUTPUTS = [
     f"{RESULTS}/cave/drawn_elements.csv",
     f"{RESULTS}/cave/resolution.json",
     f"{RESULTS}/charts/imz_width.png",
+    f"{RESULTS}/forecast/drawpoints.csv",
+    f"{RESULTS}/forecast/drawpoints_long.csv",
+    f"{RESULTS}/forecast/drawpoints_columns.json",
+    f"{RESULTS}/forecast/sag_feed.csv",
+    f"{RESULTS}/charts/forecast_heatmap.png",
+    f"{RESULTS}/charts/drawpoint_psds.png",
 ]
 UNCERTAINTY_OUTPUTS = [
     f"{UNCERTAINTY_DIR}/bands.csv",
