@@ -67,11 +67,15 @@ def forecast_heatmap(table: pd.DataFrame, path: str | Path, *, title: str = "") 
     )
     for ax, (name, values, unit, cmap, fmt) in zip(axes, panels, strict=True):
         shown = np.ma.masked_invalid(values)
-        image = ax.imshow(shown, cmap=plt.get_cmap(cmap).with_extremes(bad="0.9"), aspect="auto")
         low, high = (np.nanmin(values), np.nanmax(values)) if np.isfinite(values).any() else (0.0, 1.0)
+        spread = 0.05 * max(abs(high), 1e-9)  # near-equal cells keep near-equal colours
+        if high - low < spread:
+            low, high = 0.5 * (low + high - spread), 0.5 * (low + high + spread)
+        colours = plt.get_cmap(cmap).with_extremes(bad="0.9")
+        image = ax.imshow(shown, cmap=colours, vmin=low, vmax=high, aspect="auto")
         for (i, j), value in np.ndenumerate(values):
-            lower_half = (value - low) / ((high - low) or 1.0) < 0.5  # dark in viridis, light in magma_r
-            colour = "white" if np.isfinite(value) and lower_half == (cmap == "viridis") else "black"
+            red, green, blue, _ = image.cmap(image.norm(value)) if np.isfinite(value) else (1, 1, 1, 1)
+            colour = "white" if 0.299 * red + 0.587 * green + 0.114 * blue < 0.5 else "black"
             ax.text(
                 j,
                 i,
