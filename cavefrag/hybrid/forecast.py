@@ -242,7 +242,7 @@ def drawpoint_forecast(
 
 def long_table(wide: pd.DataFrame) -> pd.DataFrame:
     """The tidy form of the wide table: one row per drawpoint, period and quantity of :data:`COLUMNS`
-    (``quantity``, ``value``, ``unit``)."""
+    (``quantity``, ``value``, ``unit``), in the wide table's row order."""
     quantities = [c for c in COLUMNS if c.name not in KEY_COLUMNS]
     frames = [
         wide[list(LONG_COLUMNS[:4])].assign(
@@ -250,7 +250,9 @@ def long_table(wide: pd.DataFrame) -> pd.DataFrame:
         )
         for c in quantities
     ]
-    return pd.concat(frames, ignore_index=True)[list(LONG_COLUMNS)]
+    # by the wide table's rows (drawpoint, then period), each row's quantities in COLUMNS order
+    tidy = pd.concat(frames).sort_index(kind="stable").reset_index(drop=True)
+    return tidy[list(LONG_COLUMNS)]
 
 
 def columns_description() -> dict[str, dict[str, str]]:

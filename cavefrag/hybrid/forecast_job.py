@@ -25,6 +25,7 @@ from cavefrag.hybrid.forecast import (
     long_table,
     sag_feed_table,
 )
+from cavefrag.hybrid.precision import three_digits
 from cavefrag.hybrid.windows import reporting_windows
 
 Outputs = Mapping[str, str | Path]
@@ -61,6 +62,24 @@ def period_summary(wide: pd.DataFrame, label: str) -> str:
     )
 
 
+PRINTED_COLUMNS = (
+    "tonnes_t", "p50_m", "p80_m", "percent_below_1mm", "percent_oversize", "oversize_t",
+    "oversize_fragments_per_kt", "mean_height_of_draw_m",
+)  # fmt: skip
+"""The figures of the written tables: 3 significant digits, percentages also to 0.01 pp
+(:func:`cavefrag.hybrid.precision.three_digits`). No per-drawpoint error is estimated, and a period's
+tonnes are known to about one element (tens of tonnes); the full values stay in the returned table."""
+
+
+def printed(table: pd.DataFrame) -> pd.DataFrame:
+    """``table`` with its :data:`PRINTED_COLUMNS` to the digits they have (NaN stays NaN)."""
+    out = table.copy()
+    for name in PRINTED_COLUMNS:
+        if name in out:
+            out[name] = [three_digits(name, float(v)) for v in out[name]]
+    return out
+
+
 def forecast_job(
     drawpoint_psds: str | Path,
     drawn_elements: str | Path,
@@ -79,14 +98,14 @@ def forecast_job(
     drawn = pd.read_csv(drawn_elements)
     wide = drawpoint_forecast(pd.read_csv(drawpoint_psds), drawn, pd.read_csv(draw_log), windows, params)
     check_period_tonnes(wide, drawn, labels)
-    write_dataframe_csv(outputs["drawpoints"], wide)
-    write_dataframe_csv(outputs["long"], long_table(wide))
+    write_dataframe_csv(outputs["drawpoints"], printed(wide))
+    write_dataframe_csv(outputs["long"], long_table(printed(wide)))
     write_json(outputs["columns"], columns_description())
     feed = sag_feed_table([read_psd_csv(p) for p in sag_feed], windows, params["oversize_m"])
-    write_dataframe_csv(outputs["sag_feed"], feed)
+    write_dataframe_csv(outputs["sag_feed"], printed(feed))
     for label in labels:
         log.info("%s", period_summary(wide, label))
     return wide
 
 
-__all__ = ["check_period_tonnes", "forecast_job", "period_summary"]
+__all__ = ["PRINTED_COLUMNS", "check_period_tonnes", "forecast_job", "period_summary", "printed"]

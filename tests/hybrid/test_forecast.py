@@ -185,3 +185,14 @@ def test_sag_feed_table():
     assert table["p80_m"].iloc[1] == pytest.approx(psd.summary_statistics(GRID, feeds[1][1])["p80_m"])
     with pytest.raises(ValueError, match="periods"):
         sag_feed_table(feeds[:1], windows, 1.5)
+
+
+def test_the_long_table_keeps_the_wide_tables_row_order():
+    wide = pd.DataFrame({c.name: [float(k) for k in range(4)] for c in COLUMNS})
+    wide["drawpoint"] = ["DP01", "DP01", "DP02", "DP02"]
+    wide["period"] = ["a", "b", "a", "b"]
+    tidy = long_table(wide)
+    per_row = len(tidy) // len(wide)
+    assert tidy["drawpoint"].tolist() == [d for d in wide["drawpoint"] for _ in range(per_row)]
+    assert tidy["period"].tolist()[:per_row] == ["a"] * per_row
+    assert tidy["quantity"].tolist()[:per_row] == tidy["quantity"].tolist()[per_row : 2 * per_row]

@@ -7,13 +7,12 @@ from __future__ import annotations
 import json
 import logging
 
-import numpy as np
 import pandas as pd
 import pytest
 
 from cavefrag.core.stages import SAG_FEED_STAGE
 from cavefrag.hybrid.forecast import COLUMNS
-from cavefrag.hybrid.forecast_job import forecast_job
+from cavefrag.hybrid.forecast_job import forecast_job, printed
 from tests.hybrid.sectors import default_config, run_workflow
 
 
@@ -58,10 +57,13 @@ def test_forecast_job_writes_the_tables(made, tmp_path, caplog):
     outputs, wide = run_forecast(made, tmp_path, caplog)
     written = pd.read_csv(outputs["drawpoints"])
     assert list(written.columns) == [c.name for c in COLUMNS]
-    assert np.allclose(written["p80_m"], wide["p80_m"], rtol=1e-15)
+    # written to the digits the figures have (3 significant), the returned table in full
+    assert written["p80_m"].tolist() == [float(f"{v:.3g}") for v in wide["p80_m"]]
+    assert written["tonnes_t"].tolist() == [float(f"{v:.3g}") for v in wide["tonnes_t"]]
+    pd.testing.assert_frame_equal(written, printed(wide), check_dtype=False)
     psds = pd.read_csv(made.outputs["drawpoints"]).groupby(["window", "drawpoint"])["mass_kg"].first()
     for label in made.windows:
-        assert written.loc[written["period"] == label, "tonnes_t"].sum() == pytest.approx(
+        assert wide.loc[wide["period"] == label, "tonnes_t"].sum() == pytest.approx(
             psds.loc[label].sum() / 1000.0, rel=1e-14
         )
     assert written["drawpoint"].unique().tolist() == ["DP01", "DP02"]
