@@ -175,6 +175,8 @@ def test_back_analysis_recovers_the_synthetic_xi_or_says_it_cannot(ci_results):
         "section_flow_zones",
         "sensitivity",
         "imz_width",
+        "forecast_heatmap",
+        "drawpoint_psds",
     ],
 )
 def test_chart_is_a_real_png(ci_results, chart):
@@ -199,6 +201,24 @@ def test_the_overlay_run_saw_exactly_what_load_config_gives(ci_results):
     grid, _ = read_psd_csv(results / "psd" / "primary.csv")
     assert grid.upper_m[0] == cfg["size_classes"]["top_m"] == 5.0  # from the base file
     assert grid.upper_m[0] / grid.upper_m[1] == pytest.approx(2.0)  # from the overlay
+
+
+def test_the_forecast_draws_each_windows_tonnes_and_its_sag_feed_is_the_workflows(ci_results):
+    """Per drawpoint and period (docs/forecast.md): a period's tonnes add up to the window's drawn mass
+    (to the 3 digits written), and the SAG-feed row of a period is the summary of its PSD file."""
+    results, cfg = ci_results
+    table = pd.read_csv(results / "forecast" / "drawpoints.csv")
+    masses = json.loads((results / "cave_energies.json").read_text())["window_mass_kg"]
+    assert table["period"].unique().tolist() == windows(cfg)
+    for label, mass_kg in zip(windows(cfg), masses, strict=True):
+        rows = table[table["period"] == label]
+        assert rows["tonnes_t"].sum() == pytest.approx(mass_kg / 1000.0, rel=5e-3)
+        assert (rows["oversize_t"] <= rows["tonnes_t"]).all()
+    summary = json.loads((results / "summary.json").read_text())
+    feed = pd.read_csv(results / "forecast" / "sag_feed.csv").set_index("period")
+    for label in windows(cfg):
+        p80 = summary["windows"][label]["sag_feed"]["p80_m"]
+        assert feed.loc[label, "p80_m"] == pytest.approx(p80, rel=5e-3)
 
 
 # -- a mine file stands on its own (never merged with config/config.yaml) -------------------------

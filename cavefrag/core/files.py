@@ -33,9 +33,11 @@ def write_yaml(path: str | Path, data: Mapping[str, Any]) -> None:
     atomic_write_text(path, yaml.safe_dump(dict(data), sort_keys=False, allow_unicode=True))
 
 
-def write_dataframe_csv(path: str | Path, frame: pd.DataFrame) -> None:
-    """Write a table as CSV with full float precision (atomically)."""
-    atomic_write_text(path, frame.to_csv(index=False, float_format="%.17g"))
+def write_dataframe_csv(path: str | Path, frame: pd.DataFrame, float_format: str | None = "%.17g") -> None:
+    """Write a table as CSV (atomically), floats with full precision; ``float_format=None`` writes
+    each float as the shortest text that reads back the same (for figures already rounded: 0.42, not
+    0.41999999999999998)."""
+    atomic_write_text(path, frame.to_csv(index=False, float_format=float_format))
 
 
 def atomic_write_text(path: str | Path, text: str) -> None:

@@ -98,11 +98,11 @@ def forecast_job(
     drawn = pd.read_csv(drawn_elements)
     wide = drawpoint_forecast(pd.read_csv(drawpoint_psds), drawn, pd.read_csv(draw_log), windows, params)
     check_period_tonnes(wide, drawn, labels)
-    write_dataframe_csv(outputs["drawpoints"], printed(wide))
-    write_dataframe_csv(outputs["long"], long_table(printed(wide)))
+    write_dataframe_csv(outputs["drawpoints"], printed(wide), float_format=None)
+    write_dataframe_csv(outputs["long"], long_table(printed(wide)), float_format=None)
     write_json(outputs["columns"], columns_description())
     feed = sag_feed_table([read_psd_csv(p) for p in sag_feed], windows, params["oversize_m"])
-    write_dataframe_csv(outputs["sag_feed"], printed(feed))
+    write_dataframe_csv(outputs["sag_feed"], printed(feed), float_format=None)
     for label in labels:
         log.info("%s", period_summary(wide, label))
     return wide
