@@ -250,7 +250,7 @@ def long_table(wide: pd.DataFrame) -> pd.DataFrame:
         )
         for c in quantities
     ]
-    # by the wide table's rows (drawpoint, then period), each row's quantities in COLUMNS order
+    # by the wide table's rows (period, then drawpoint), each row's quantities in COLUMNS order
     tidy = pd.concat(frames).sort_index(kind="stable").reset_index(drop=True)
     return tidy[list(LONG_COLUMNS)]
 
