@@ -23,8 +23,9 @@ PANELS_PER_ROW = 4
 
 
 def heatmap_figsize(n_drawpoints: int, n_periods: int) -> tuple[float, float]:
-    """Figure size (in) of the heat map: two panels side by side, one row per drawpoint."""
-    return (4.0 + 2.4 * n_periods, 2.2 + 0.45 * n_drawpoints)
+    """Figure size (in) of the heat map: two panels side by side, one row per drawpoint (3 in tall at
+    least, room for the title, the axis labels and the colour bars of a one-drawpoint sector)."""
+    return (4.0 + 2.4 * n_periods, max(3.0, 2.2 + 0.45 * n_drawpoints))
 
 
 def psds_figsize(n_drawpoints: int) -> tuple[float, float]:
