@@ -158,7 +158,7 @@ def sizes_at_passing(grid: SizeGrid, retained: ArrayLike, fraction: float) -> ND
     hi = np.take_along_axis(cum, (i - 1)[..., None], axis=-1)[..., 0]
     lo = np.take_along_axis(cum, i[..., None], axis=-1)[..., 0]
     x_hi, x_lo = grid.upper_m[i - 1], grid.upper_m[i]
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):  # used only where finite
         t = (fraction - lo) / (hi - lo)
         between = np.exp(np.log(x_lo) + t * (np.log(x_hi) - np.log(x_lo)))
         in_pan = grid.upper_m[-1] * fraction / pan
