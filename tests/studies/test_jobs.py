@@ -126,38 +126,21 @@ def test_speed_accuracy_shear_has_a_row_per_setting_against_its_knob_reference(t
         benchmarks.append(tmp_path / f"b{k}.tsv")
         benchmarks[-1].write_text(f"s\th:m:s\n{10.0 * (k + 1)}\t0:00:10\n")
     outputs = {"table": tmp_path / "shear_cell.csv", "chart": tmp_path / "shear_cell.png"}
+
+    def study(hashes: list[str]):
+        return jobs.speed_accuracy_shear(
+            settings, histories, hashes, benchmarks, benchmarks, 0.1, 1500.0, "kn_r2",
+            cfg["speed_accuracy"]["budget"], outputs, LOG,
+        )  # fmt: skip
+
     with caplog.at_level(logging.INFO, logger=LOG.name):
-        table = jobs.speed_accuracy_shear(
-            settings,
-            histories,
-            [f"hash{k}" for k in range(len(settings))],
-            benchmarks,
-            benchmarks,
-            0.1,
-            1500.0,
-            "kn_r2",
-            cfg["speed_accuracy"]["budget"],
-            outputs,
-            LOG,
-        )
+        table = study([f"hash{k}" for k in range(len(settings))])
     assert len(table) == len(settings) and outputs["chart"].exists()
     assert table["wall_time_s"].tolist() == [20.0 * (k + 1) for k in range(len(settings))]
     assert table.loc[table.is_reference, "omega_hat_error"].tolist() == [0.0]
     assert caplog.text.count("particles~") == len(settings)
     with pytest.raises(ValueError, match="config hash"):
-        jobs.speed_accuracy_shear(
-            settings,
-            histories,
-            ["other"] * len(settings),
-            benchmarks,
-            benchmarks,
-            0.1,
-            1500.0,
-            "kn_r2",
-            cfg["speed_accuracy"]["budget"],
-            outputs,
-            LOG,
-        )
+        study(["other"] * len(settings))
 
 
 def test_speed_accuracy_comminution_has_a_row_per_knob_value(dem_mine, tmp_path):
