@@ -49,16 +49,19 @@ def check_period_tonnes(wide: pd.DataFrame, drawn: pd.DataFrame, labels: Sequenc
 
 
 def period_summary(wide: pd.DataFrame, label: str) -> str:
-    """One log line of a period: its tonnes, the coarsest drawpoint by P80, total oversize tonnes."""
+    """One log line of a period: its tonnes, the coarsest drawpoint by P80, total oversize tonnes (to
+    the digits of the written tables, :func:`printed`)."""
     rows = wide[wide["period"] == label]
     drew = rows[rows["tonnes_t"] > 0.0]
     if drew.empty:
         return f"period {label}: nothing drawn"
     coarsest = drew.loc[drew["p80_m"].idxmax()]
+    tonnes = three_digits("tonnes_t", rows["tonnes_t"].sum())
+    p80_mm = 1000.0 * three_digits("p80_m", coarsest["p80_m"])
+    oversize = three_digits("oversize_t", float(np.nansum(rows["oversize_t"])))
     return (
-        f"period {label}: {rows['tonnes_t'].sum():.6g} t from {len(drew)} drawpoint(s); coarsest "
-        f"{coarsest['drawpoint']} P80 {1000.0 * coarsest['p80_m']:.0f} mm; oversize "
-        f"{np.nansum(rows['oversize_t']):.6g} t"
+        f"period {label}: {tonnes:g} t from {len(drew)} drawpoint(s); coarsest {coarsest['drawpoint']} "
+        f"P80 {p80_mm:.0f} mm; oversize {oversize:g} t"
     )
 
 
