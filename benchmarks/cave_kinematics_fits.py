@@ -86,7 +86,7 @@ def binned_displacement(case: Case, work: Path, start_month: float, end_month: f
     """Δz(r, z) over the frames with months in [start_month, end_month], pooled (the benchmark's
     docstring)."""
     g = case.setup.geometry
-    log = read_draw_log(work / "drawn", case.setup.rates_kg_per_month)
+    log = read_draw_log(work / "drawn", case.setup.schedule)
     steps, frames = read_frames(work)
     months = log.sector_month_before(steps)
     first = int(np.searchsorted(months, start_month, side="left"))

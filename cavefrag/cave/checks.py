@@ -10,6 +10,7 @@ from typing import Any
 
 from cavefrag.cave import memory
 from cavefrag.cave.keys import draw_params, settle_params
+from cavefrag.cave.schedule import KG_PER_T, ScheduleError, ScheduleRow, first_row_beyond
 from cavefrag.cave.setup import CaveSetup
 from cavefrag.comminution.checks import size_class_count
 from cavefrag.comminution.compression import void_ratio_from_porosity
@@ -71,6 +72,28 @@ def check_cave_sector(config: Mapping[str, Any]) -> None:
     estimate = memory.estimate_memory(
         setup, size_class_count(config["size_classes"]), int(config["cave"]["dem"].get("ranks", 1))
     )
-    memory.check_memory(
-        estimate, memory.machine_memory_bytes(), setup.element_radius_m, config["size_classes"]["bottom_m"]
+    machine = memory.machine_memory_bytes()
+    rows = [ScheduleRow(*row) for row in draw_params(config).get("schedule", {}).get("rows", [])]
+    if rows and estimate.total_bytes > memory.MEMORY_FRACTION * machine:
+        check_schedule_capacity(setup, rows, estimate, machine)
+    memory.check_memory(estimate, machine, setup.element_radius_m, config["size_classes"]["bottom_m"])
+
+
+def check_schedule_capacity(
+    setup: CaveSetup, rows: list[ScheduleRow], estimate: memory.MemoryEstimate, machine_bytes: int
+) -> None:
+    """:class:`ScheduleError` naming the first row by whose end the sector has drawn more than the
+    DEM run can follow in ``machine_bytes`` (:func:`cavefrag.cave.memory.drawn_capacity_kg`)."""
+    capacity_kg = memory.drawn_capacity_kg(setup, estimate, machine_bytes)
+    row = first_row_beyond(rows, setup.schedule, capacity_kg) if capacity_kg > 0.0 else None
+    if row is None:
+        return  # the settled sector alone is too big: memory.check_memory names the key
+    drawn_t = setup.schedule.kg_at(setup.schedule.warm_up_months + row.end_month) / KG_PER_T
+    raise ScheduleError(
+        setup.schedule.source,
+        row.row,
+        f"period_end_month = {row.end_month:g}: by then the sector has drawn {drawn_t:.3g} t (warm-up "
+        f"included), more than the {capacity_kg / KG_PER_T:.3g} t whose elements the DEM run can follow "
+        f"in {memory.MEMORY_FRACTION:.0%} of this machine's {machine_bytes / memory.GIB:.3g} GiB (the whole "
+        f"schedule needs {estimate.describe()}); plan fewer months per run, or use larger elements",
     )

@@ -66,5 +66,5 @@ def estimate_dem_cost(setup: CaveSetup, ranks: int) -> DemCost:
         raise ValueError(f"ranks must be ≥ 1, got {ranks!r}")
     g = setup.geometry
     event_kg = g.n_drawpoints * g.opening_m**2 * setup.extraction_height_m * setup.bulk_density_kg_m3
-    events = EVENTS_PER_ESTIMATE * setup.total_rate_kg_per_month * setup.draw_months / event_kg
+    events = EVENTS_PER_ESTIMATE * setup.drawn_kg / event_kg
     return DemCost(setup.expected_elements(), setup.settle_steps, int(events * setup.event_steps), ranks)

@@ -30,6 +30,7 @@ from cavefrag.cave.packing import (
     random_packing,
     write_data_file,
 )
+from cavefrag.cave.schedule import DrawpointPlan
 from cavefrag.cave.setup import SETTLE_DRAG_TIME_S, TOP_UP_EVERY_S, CaveSetup, drawpoint_zones
 from cavefrag.core.constants import STANDARD_GRAVITY_M_S2
 from cavefrag.liggghts.decks import Choice, DeckPath, Identifiers, Records, SlotValue
@@ -57,6 +58,8 @@ DRAW_FILES = {
     "layer_prefix": "top_up/draw_",
     **ENERGY_FILES,
 }
+OPEN_END_KG = 1.0e300
+"""The upper end of a clock's last segment in the deck (a plan's tail has none; LIGGGHTS reads 1e+300)."""
 FILL_SOLID_FRACTION = 0.6
 """Solid fraction that sizes the fill: what the DEM's column settles to (0.598 measured on the
 default sector), not the mine's bulk porosity, so that little stands above the column top to be
@@ -120,7 +123,7 @@ def settle_layer_count(setup: CaveSetup) -> int:
 def draw_layer_count(setup: CaveSetup) -> int:
     """Top-up layers written for the draw: enough for the mass drawn counted in small elements (an
     upper bound of the count drawn), each drawpoint's last event and :data:`DRAW_LAYER_MARGIN`."""
-    drawn = setup.total_rate_kg_per_month * setup.draw_months / setup.element_mass_kg(setup.radius_small_m)
+    drawn = setup.drawn_kg / setup.element_mass_kg(setup.radius_small_m)
     return math.ceil(DRAW_LAYER_MARGIN * drawn / layer_size(setup)) + setup.geometry.n_drawpoints + 4
 
 
@@ -154,11 +157,22 @@ def write_element_files(setup: CaveSetup, workdir: str | Path, stream: int) -> i
     return layers
 
 
+def clock_records(plan: DrawpointPlan) -> tuple[dict[str, SlotValue], ...]:
+    """The deck's clock of ``plan``: a record per segment that draws (j from 1, after i = j − 1; the
+    tail's open end written as :data:`OPEN_END_KG`), evaluated as :meth:`DrawpointPlan.month_of`."""
+    return tuple(
+        {"j": j, "i": j - 1, "m0": m0, "m1": min(m1, OPEN_END_KG), "t0": t0, "rate": rate}
+        for j, (m0, m1, t0, rate) in enumerate(plan.segments(), start=1)
+    )
+
+
 def deck_values(setup: CaveSetup, files: Mapping[str, str]) -> dict[str, SlotValue]:
     """Slot values of the cave deck (numbers, fixed choices and safe paths only)."""
     g = setup.geometry
     r_large = setup.radius_large_m
     zones = drawpoint_zones(setup)
+    plan_segments = [clock_records(plan) for plan in setup.schedule.plans]
+    sector = clock_records(setup.schedule.sector())
     top_up_every = math.ceil(TOP_UP_EVERY_S / setup.timestep_s)
     fill_steps = setup.settle_steps // 2
     values: dict[str, SlotValue] = {
@@ -201,16 +215,20 @@ def deck_values(setup: CaveSetup, files: Mapping[str, str]) -> dict[str, SlotVal
         "energy_wall_columns": Identifiers(energy_columns("wgl", WALL_COLUMNS)),
         "max_events": setup.max_events(),
         "hang_up_idle_events": setup.hang_up_idle_events(),
-        "total_rate_kg_per_month": setup.total_rate_kg_per_month,
         "draw_months": setup.draw_months,
         "extraction_bottom_m": -r_large,
         "extraction_top_m": setup.extraction_height_m,
         "zones": Records(
             tuple(
-                {"k": z.index, "x0": z.x0, "x1": z.x1, "y0": z.y0, "y1": z.y1, "rate": z.rate_kg_per_month}
-                for z in zones
+                {"k": z.index, "x0": z.x0, "x1": z.x1, "y0": z.y0, "y1": z.y1, "segments": len(segments)}
+                for z, segments in zip(zones, plan_segments, strict=True)
             )
         ),
+        "segments": Records(
+            tuple(row | {"k": k} for k, segments in enumerate(plan_segments) for row in segments)
+        ),
+        "sector_segments": Records(sector),
+        "sector_segment_count": len(sector),
     }
     values.update({name: DeckPath(path) for name, path in files.items()})
     return values

@@ -80,7 +80,7 @@ def build_histories(
     """Stream every frame of a draw in ``workdir`` into ``histories_path``; returns the draw log, the
     element table and the frame steps."""
     workdir = Path(workdir)
-    log = read_draw_log(workdir / "drawn", setup.rates_kg_per_month)
+    log = read_draw_log(workdir / "drawn", setup.schedule)
     paths = dump_files(workdir / "frames" / "frame_*.bin")
     if len(paths) < 2:
         raise ValueError(f"{workdir}/frames: {len(paths)} frames; the draw needs at least two samples")
@@ -102,6 +102,7 @@ def build_histories(
                     "configured_solid_fraction": setup.solid_fraction,
                     "solid_fraction_source": "measured in the settled column (cave.elements)",
                     "warm_up_months": setup.warm_up_months,
+                    "n_drawpoints": setup.geometry.n_drawpoints,
                 }
                 accumulator = HistoryAccumulator(
                     histories_path,

@@ -66,10 +66,12 @@ def read_element_table(path: str | Path, expected_hash: str | None = None) -> di
         return {name: dset[()] for name, dset in h5["elements"].items()}
 
 
-def read_warm_up_months(path: str | Path) -> float:
-    """DEM months the draw ran before the mine's month 0 (``cave.draw.warm_up_columns``; 0 if none)."""
+def read_draw_attributes(path: str | Path) -> tuple[float, int | None]:
+    """DEM months the draw ran before the mine's month 0 (``cave.draw.warm_up_columns``; 0 if none) and
+    the sector's drawpoint count (None in a file written before it was recorded)."""
     with h5py.File(path, "r") as h5:
-        return float(h5.attrs.get("warm_up_months", 0.0))
+        count = h5.attrs.get("n_drawpoints")
+        return float(h5.attrs.get("warm_up_months", 0.0)), None if count is None else int(count)
 
 
 def iter_samples(path: str | Path, expected_hash: str | None = None) -> Iterator[tuple[float, dict]]:

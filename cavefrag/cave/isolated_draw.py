@@ -75,7 +75,7 @@ def read_frames(workdir: Path, setup: CaveSetup) -> tuple[np.ndarray, list[np.nd
     paths = dump_files(workdir / "frames" / "frame_*.bin")
     frames = [read_frame(p) for p in paths]
     steps = np.array([f.step for f in frames], dtype=np.int64)
-    months = read_draw_log(workdir / "drawn", setup.rates_kg_per_month).sector_month_before(steps)
+    months = read_draw_log(workdir / "drawn", setup.schedule).sector_month_before(steps)
     ids = [f.column("id").astype(np.int64) for f in frames]
     positions = [f.columns_of("x", "y", "z") for f in frames]
     return months, ids, positions

@@ -110,9 +110,11 @@ def draw_job(
     A hang-up raises :class:`cavefrag.cave.runs.HangUpError` before anything is written."""
     setup = CaveSetup.from_config(settle, draw)
     log.info(
-        "drawing %.3g months at %s kg/month per drawpoint, %d steps per event, a frame every %d events",
+        "drawing %.3g months by %s (mean %s kg/month a drawpoint), %d steps an event, a frame every %d "
+        "events",
         setup.draw_months,
-        ", ".join(f"{r:.4g}" for r in setup.rates_kg_per_month),
+        setup.schedule.source,
+        ", ".join(f"{r:.4g}" for r in setup.schedule.mean_rates_kg_per_month),
         setup.event_steps,
         setup.sample_every_events,
     )
@@ -185,7 +187,7 @@ def imz_job(
         setup.element_radius_m,
         setup.geometry.opening_m,
         setup.draw_months,
-        setup.rates_kg_per_month[0],
+        setup.schedule.mean_rates_kg_per_month[0],
         ranks,
     )
     liggghts_log = liggghts_log_path(log_path)

@@ -6,6 +6,7 @@ folders, so each run re-runs only when what it reads changes.
 from __future__ import annotations
 
 import ast
+import dataclasses
 import hashlib
 import io
 import tokenize
@@ -15,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from cavefrag.cave.kinematics import SHEAR_STRAIN_MEASURE
+from cavefrag.cave.schedule import read_schedule_csv
 from cavefrag.core.hashing import config_hash
 from cavefrag.core.resources import TEMPLATE_DIR, repository_file
 
@@ -65,6 +67,7 @@ DECK_SOURCES = (
     TEMPLATE_DIR / "cave_sector.in",
     Path(__file__).with_name("packing.py"),
     Path(__file__).with_name("deck.py"),
+    Path(__file__).with_name("schedule.py"),
     Path(__file__).with_name("geometry.py"),
     Path(__file__).with_name("energy_dumps.py"),
 )
@@ -119,8 +122,13 @@ def _is_docstring(node: ast.stmt) -> bool:
 
 
 def draw_params(cfg: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
-    """The draw's own values of a validated config (besides :func:`settle_params`)."""
-    return _select(cfg, DRAW_CONFIG_KEYS)
+    """The draw's own values of a validated config (besides :func:`settle_params`), with the rows of
+    ``cave.draw.schedule_csv`` when one is named (its content keys the draw, not only its name)."""
+    params = _select(cfg, DRAW_CONFIG_KEYS)
+    path = cfg["cave"]["draw"].get("schedule_csv")
+    if path:
+        params["schedule"] = {"rows": [list(dataclasses.astuple(r)) for r in read_schedule_csv(path)]}
+    return params
 
 
 @dataclass(frozen=True)

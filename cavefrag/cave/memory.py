@@ -80,9 +80,7 @@ def estimate_memory(setup: CaveSetup, size_classes: int, ranks: int = 1) -> Memo
     """The memory a settle + draw + histories + products of ``setup`` needs (module doc); nothing is
     allocated, so an absurd sector is estimated, not built."""
     elements = setup.expected_elements()
-    drawn = math.ceil(
-        setup.total_rate_kg_per_month * setup.draw_months / setup.element_mass_kg(setup.element_radius_m)
-    )
+    drawn = math.ceil(setup.drawn_kg / setup.element_mass_kg(setup.element_radius_m))
     sampled = elements + drawn  # drawn elements are replaced by caved rock entering at the top
     dem = ranks * DEM_BASE_BYTES_PER_RANK + DEM_BYTES_PER_ELEMENT * elements
     history = PYTHON_BASE_BYTES + HISTORY_BYTES_PER_ELEMENT * elements + table_row_bytes() * drawn
@@ -90,6 +88,19 @@ def estimate_memory(setup: CaveSetup, size_classes: int, ranks: int = 1) -> Memo
     products = PYTHON_BASE_BYTES + 8.0 * PRODUCT_WORDS_PER_CLASS_PAIR * chunk * size_classes**2
     products += DRAWN_ROW_BYTES * drawn
     return MemoryEstimate(elements, sampled, drawn, size_classes, ranks, dem, history, products)
+
+
+def drawn_element_bytes() -> float:
+    """Bytes each drawn element adds to the estimate: its history-table row and its drawn-table row."""
+    return table_row_bytes() + DRAWN_ROW_BYTES
+
+
+def drawn_capacity_kg(setup: CaveSetup, estimate: MemoryEstimate, machine_bytes: int) -> float:
+    """Mass the sector can draw before the run needs more than ``MEMORY_FRACTION`` of
+    ``machine_bytes`` (elements of the mean radius; ≤ 0 when the settled sector alone is too big)."""
+    fixed = estimate.total_bytes - drawn_element_bytes() * estimate.elements_drawn
+    elements = (MEMORY_FRACTION * machine_bytes - fixed) / drawn_element_bytes()
+    return elements * setup.element_mass_kg(setup.element_radius_m)
 
 
 def table_row_bytes() -> float:

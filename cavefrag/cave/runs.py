@@ -183,7 +183,7 @@ def run_draw(
     budget = meter.finish()
     write_work_table(workdir / WORK_TABLE, meter.work_table())
     marks = result.marks
-    log = read_draw_log(workdir / "drawn", setup.rates_kg_per_month)
+    log = read_draw_log(workdir / "drawn", setup.schedule)
     drawn = log.table.groupby("drawpoint")["mass_kg"].sum()
     summary = {
         "draw_start_step": int(marks["draw_start_step"]),
@@ -193,7 +193,7 @@ def run_draw(
         "drawn_kg_liggghts": float(marks["drawn_kg"]),
         "slowest_month": float(marks["slowest_month"]),
         "drawpoint_months": [
-            float(drawn.get(k, 0.0)) / rate for k, rate in enumerate(setup.rates_kg_per_month)
+            float(plan.month_of(drawn.get(k, 0.0))) for k, plan in enumerate(setup.schedule.plans)
         ],
         "remaining_elements": int(marks["remaining_atoms"]),
         "top_up_layers": int(marks["draw_layers"]),

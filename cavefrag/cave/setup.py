@@ -21,6 +21,7 @@ import numpy as np
 
 from cavefrag.cave.geometry import SectorGeometry
 from cavefrag.cave.packing import mean_element_volume_m3
+from cavefrag.cave.schedule import DrawSchedule, ScheduleError, ScheduleRow, plans_from_rows
 from cavefrag.comminution.energy import bulk_density
 from cavefrag.liggghts.timestep import (
     check_timestep,
@@ -83,7 +84,7 @@ class CaveSetup:
     radius_spread: float
     density_kg_m3: float
     solid_fraction: float
-    rates_kg_per_month: tuple[float, ...]
+    schedule: DrawSchedule  # each drawpoint's cumulative scheduled mass by DEM month
     draw_months: float  # DEM months drawn: the warm-up and the mine's reporting months
     warm_up_months: float  # DEM months drawn before the mine's month 0 (cave.draw.warm_up_columns)
     event_steps: int
@@ -111,6 +112,7 @@ class CaveSetup:
         of a validated config (no ``draw``: a setup that only settles)."""
         draw = draw or NO_DRAW
         mine = {**settle["mine"], **draw["mine"]}
+        rows = [ScheduleRow(*row) for row in draw.get("schedule", {}).get("rows", [])]
         numerics = settle["numerics"]
         sector, contact, draw = settle["cave"]["sector"], settle["cave"]["dem"], draw["cave"]["draw"]
         radius = sector["element_radius_m"]
@@ -128,21 +130,14 @@ class CaveSetup:
             **{f.name: sector[f.name] for f in dataclasses.fields(SectorGeometry) if f.name != "opening_m"},
             opening_m=opening,
         )
-        factors = draw["rate_factors"] or [1.0] * geometry.n_drawpoints
-        if len(factors) != geometry.n_drawpoints:
-            raise ValueError(
-                f"config key 'cave.draw.rate_factors' = {list(factors)!r}: {len(factors)} values but the "
-                f"sector has {geometry.n_drawpoints} drawpoints "
-                f"({geometry.drawpoints_x} × {geometry.drawpoints_y})"
-            )
-        rate = mine["draw_rate_t_per_day"] * 1000.0 * DAYS_PER_MONTH
         column_kg = (
             geometry.footprint_m2
             * geometry.column_height_m
             * mine["rock_density_kg_m3"]
             * (1.0 - mine["bulk_porosity"])
         )
-        warm_up = float(draw["warm_up_columns"]) * column_kg / (rate * sum(factors))
+        schedule = draw_schedule(geometry.n_drawpoints, column_kg, mine, draw, rows)
+        draw_months = schedule.warm_up_months + float(max(mine["report_months"]))
         provisional = cls(
             geometry=geometry,
             mine_opening_m=sector["opening_m"],
@@ -151,9 +146,9 @@ class CaveSetup:
             radius_spread=sector["radius_spread"],
             density_kg_m3=mine["rock_density_kg_m3"],
             solid_fraction=1.0 - mine["bulk_porosity"],
-            rates_kg_per_month=tuple(float(rate * f) for f in factors),
-            draw_months=warm_up + float(max(mine["report_months"])),
-            warm_up_months=warm_up,
+            schedule=schedule,
+            draw_months=draw_months,
+            warm_up_months=schedule.warm_up_months,
             event_steps=draw["event_steps"],
             extraction_height_m=draw["extraction_height_m"] or 3.0 * radius,
             sample_every_events=draw["sample_every_events"],
@@ -238,8 +233,9 @@ class CaveSetup:
         }
 
     @property
-    def total_rate_kg_per_month(self) -> float:
-        return float(sum(self.rates_kg_per_month))
+    def drawn_kg(self) -> float:
+        """Mass the sector draws (kg): its schedule up to :attr:`draw_months`."""
+        return self.schedule.kg_at(self.draw_months)
 
     @property
     def settle_steps(self) -> int:
@@ -260,9 +256,8 @@ class CaveSetup:
 
     def max_events(self) -> int:
         """Upper bound of extraction events for the draw (the deck stops at the final month)."""
-        drawn = self.total_rate_kg_per_month * self.draw_months
-        small = self.element_mass_kg(self.radius_small_m)
-        return int(10 * drawn / small / self.geometry.n_drawpoints) + 100
+        most = max(float(p.kg_at(self.draw_months)) for p in self.schedule.plans)
+        return int(10 * most / self.element_mass_kg(self.radius_small_m)) + 100
 
     def hang_up_idle_events(self) -> int:
         """Consecutive events without any element drawn after which the deck stops the draw as hung
@@ -279,15 +274,51 @@ class DrawpointZone:
     x1: float
     y0: float
     y1: float
-    rate_kg_per_month: float
 
 
 def drawpoint_zones(setup: CaveSetup) -> list[DrawpointZone]:
-    boxes = setup.geometry.openings_m()
-    return [
-        DrawpointZone(k, *map(float, box), rate)
-        for k, (box, rate) in enumerate(zip(boxes, setup.rates_kg_per_month, strict=True))
-    ]
+    return [DrawpointZone(k, *map(float, box)) for k, box in enumerate(setup.geometry.openings_m())]
+
+
+def draw_schedule(
+    n_drawpoints: int,
+    column_kg: float,
+    mine: Mapping[str, Any],
+    draw: Mapping[str, Any],
+    rows: list[ScheduleRow],
+) -> DrawSchedule:
+    """The sector's plans: the rows of ``cave.draw.schedule_csv`` when given, else every drawpoint at
+    ``mine.draw_rate_t_per_day`` × its ``cave.draw.rate_factors``; both after a warm-up of
+    ``cave.draw.warm_up_columns`` column masses (``column_kg`` per drawpoint column, the sector's
+    footprint) at the mean rates."""
+    warm_up_kg = float(draw["warm_up_columns"]) * column_kg
+    source = draw.get("schedule_csv")
+    if source:
+        if draw["rate_factors"] is not None:
+            raise ScheduleError(
+                source, None, "cave.draw.rate_factors is given too: a schedule sets every rate"
+            )
+        schedule = plans_from_rows(rows, n_drawpoints, warm_up_kg, source)
+        last = float(max(mine["report_months"]))
+        if last > schedule.end_month - schedule.warm_up_months:
+            raise ScheduleError(
+                source,
+                None,
+                f"its last period ends at month {schedule.end_month - schedule.warm_up_months:g}, before "
+                f"mine.report_months' last window ends (month {last:g})",
+            )
+        return schedule
+    factors = draw["rate_factors"] or [1.0] * n_drawpoints
+    if len(factors) != n_drawpoints:
+        raise ValueError(
+            f"config key 'cave.draw.rate_factors' = {list(factors)!r}: {len(factors)} values but the "
+            f"sector has {n_drawpoints} drawpoints"
+        )
+    rate = mine["draw_rate_t_per_day"] * 1000.0 * DAYS_PER_MONTH
+    warm_up = warm_up_kg / (rate * sum(factors))
+    return DrawSchedule.constant(
+        [float(rate * f) for f in factors], warm_up + float(max(mine["report_months"])), warm_up
+    )
 
 
 def air_gap_at(months: np.ndarray, air_gap_m: float, table: Mapping[str, Any] | None) -> np.ndarray:

@@ -7,6 +7,7 @@ from typing import Any
 
 import jsonschema
 
+from cavefrag.cave.schedule import read_schedule_csv, schedule_boundaries
 from cavefrag.comminution.compression import void_ratio_from_porosity
 
 
@@ -37,3 +38,11 @@ def derive_void_ratio(config: dict[str, Any]) -> None:
     nominal = config["cave"]["nominal"]
     if "void_ratio" not in nominal:
         nominal["void_ratio"] = void_ratio_from_porosity(config["mine"]["bulk_porosity"])
+
+
+def derive_report_months(config: dict[str, Any]) -> None:
+    """``mine.report_months`` from the periods of ``cave.draw.schedule_csv`` when a schedule is named
+    and the months are not (in place; before the schema defaults fill in [6, 12])."""
+    path = config.get("cave", {}).get("draw", {}).get("schedule_csv")
+    if path and "report_months" not in config.get("mine", {}):
+        config.setdefault("mine", {})["report_months"] = schedule_boundaries(read_schedule_csv(path))

@@ -22,10 +22,17 @@ def _measured_psd(path: Path) -> object:
     return read_measured_psd(path)
 
 
+def _schedule(path: Path) -> object:
+    from cavefrag.cave.schedule import read_schedule_csv
+
+    return read_schedule_csv(path)
+
+
 INPUT_FILES: dict[tuple[str, ...], Callable[[Path], object]] = {
     ("attrition", "lab_data_csv"): _lab_data,
     ("measured", "drawpoint", "*"): _measured_psd,
     ("measured", "sag_feed_csv"): _measured_psd,
+    ("cave", "draw", "schedule_csv"): _schedule,
 }
 """Every config key naming an input file (``None`` = none given; ``*`` = every value of a mapping) →
 a reader that raises ``ValueError`` on bad content. A new file key must be added here to be checked
@@ -67,4 +74,7 @@ def _check_file(key: str, node: Any, read: Callable[[Path], object]) -> None:
     try:
         read(path)
     except ValueError as exc:
-        raise ValueError(f"{key_value(key, node)}: {exc}") from exc
+        message = str(exc)  # a reader that names the key itself (the schedule) is passed on as it is
+        raise ValueError(
+            message if message.startswith("config key '") else f"{key_value(key, node)}: {exc}"
+        ) from exc

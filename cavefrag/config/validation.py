@@ -3,8 +3,9 @@
 1. the shape (:mod:`cavefrag.config.structure`: nesting depth) before the schema recurses;
 2. the schema (``workflow/schemas/config.schema.yaml``), with NaN/±inf refused everywhere (JSON
    Schema bounds compare false with NaN);
-3. the schema defaults (:func:`cavefrag.config.defaults.fill_schema_defaults`, the rule the Snakemake
-   workflow used to apply) and ``cave.nominal.void_ratio`` derived from ``mine.bulk_porosity``;
+3. ``mine.report_months`` from a schedule's periods when not given, the schema defaults
+   (:func:`cavefrag.config.defaults.fill_schema_defaults`, the rule the Snakemake workflow used to
+   apply) and ``cave.nominal.void_ratio`` derived from ``mine.bulk_porosity``;
 4. :func:`cavefrag.config.semantics.check_semantics`: each domain's own checks, in order.
 """
 
@@ -17,7 +18,7 @@ from typing import Any
 
 import jsonschema
 
-from cavefrag.config.defaults import derive_void_ratio, fill_schema_defaults
+from cavefrag.config.defaults import derive_report_months, derive_void_ratio, fill_schema_defaults
 from cavefrag.config.semantics import check_semantics
 from cavefrag.config.structure import check_nesting, first_non_finite, non_finite_message
 from cavefrag.core.errors import ConfigError, key_value
@@ -47,6 +48,10 @@ def validate_in_place(cfg: dict[str, Any]) -> None:
     bad = first_non_finite(cfg)
     if bad is not None:
         raise ConfigError(non_finite_message(*bad))
+    try:
+        derive_report_months(cfg)
+    except ValueError as exc:
+        raise ConfigError(str(exc)) from exc
     fill_schema_defaults(cfg, schema)
     derive_void_ratio(cfg)
     check_semantics(cfg)

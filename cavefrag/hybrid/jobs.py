@@ -148,8 +148,11 @@ def cave_hybrid(
         "xi": xi_record,
         "windows": labels,
         "window_mass_kg": prediction.window_mass_kg.tolist(),
-        "mass_check": drawn_mass_check(drawn, total_log_kg, sector.warm_up["drawn_kg"]),
+        "mass_check": drawn_mass_check(
+            drawn, total_log_kg, sector.warm_up["drawn_kg"], sector.overshoot["drawn_kg"]
+        ),
         "warm_up": sector.warm_up,
+        "overshoot": sector.overshoot,
         "impact_specific_energy_kwh_per_t_mean": float(kwh_per_t_from_j_per_kg(impact.mean())),
         "shear_specific_energy_kwh_per_t_mean": float(kwh_per_t_from_j_per_kg(shear.mean())),
         "per_window": window_loadings(drawn, labels),

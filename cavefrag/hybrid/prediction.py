@@ -20,7 +20,7 @@ from numpy.typing import NDArray
 
 from cavefrag.cave.draw_log import DrawLog
 from cavefrag.cave.elements import drawn_loading
-from cavefrag.cave.history_file import read_element_table, read_warm_up_months
+from cavefrag.cave.history_file import read_draw_attributes, read_element_table
 from cavefrag.comminution.compression import void_ratio_from_porosity
 from cavefrag.comminution.psd import SizeGrid
 from cavefrag.core.stages import CAVE_STAGES
@@ -57,6 +57,9 @@ class DrawnSector:
         default_factory=lambda: {"months": 0.0, "elements_drawn": 0, "drawn_kg": 0.0}
     )
     """The warm-up draw before month 0: its DEM months, and the elements and mass it drew (not reported)."""
+    overshoot: Mapping[str, float] = field(default_factory=lambda: {"elements_drawn": 0, "drawn_kg": 0.0})
+    """What the last extraction of each drawpoint drew past the end of its plan (the DEM draws a whole
+    extraction zone at a time; the elements whose middle is past the last window are not reported)."""
 
     @classmethod
     def from_files(
@@ -70,13 +73,14 @@ class DrawnSector:
     ) -> DrawnSector:
         """Join the draw log with the element table; each element's fall height from the air gap."""
         table = read_element_table(histories_path)
-        warm_up_months = read_warm_up_months(histories_path)
+        warm_up_months, n_drawpoints = read_draw_attributes(histories_path)
         log_table = pd.read_csv(draw_log_csv)
-        log = DrawLog(log_table, rates_kg_per_month=(1.0,))
+        log = DrawLog(log_table)
         everything = drawn_loading(log, table, cave["air_gap_m"], cave.get("air_gap_table"), warm_up_months)
-        warm_up = everything["month"].to_numpy() < 0.0
-        drawn = everything[~warm_up].reset_index(drop=True)
         windows = tuple(reporting_windows(mine["report_months"]))
+        months = everything["month"].to_numpy()
+        warm_up, beyond = months < 0.0, months >= windows[-1].end_month  # before month 0, after the plan
+        drawn = everything[~warm_up & ~beyond].reset_index(drop=True)
         drawn["window"] = window_index(drawn["month"].to_numpy(), windows)
         outside = drawn[drawn["window"] < 0]
         if len(outside):
@@ -84,14 +88,19 @@ class DrawnSector:
                 f"{len(outside)} drawn elements have draw months outside the reporting windows "
                 f"(e.g. {outside['month'].iloc[0]:.4g}); the draw and mine.report_months disagree"
             )
-        n_drawpoints = int(drawn["drawpoint"].max()) + 1 if len(drawn) else 0
+        if n_drawpoints is None:  # a history file from before the count was recorded
+            n_drawpoints = int(drawn["drawpoint"].max()) + 1 if len(drawn) else 0
         void_ratio = void_ratio_from_porosity(mine["bulk_porosity"])
         record = {
             "months": warm_up_months,
             "elements_drawn": int(warm_up.sum()),
             "drawn_kg": float(everything.loc[warm_up, "mass_kg"].sum()),
         }
-        return cls(grid, primary, drawn, windows, n_drawpoints, void_ratio, record)
+        overshoot = {
+            "elements_drawn": int(beyond.sum()),
+            "drawn_kg": float(everything.loc[beyond, "mass_kg"].sum()),
+        }
+        return cls(grid, primary, drawn, windows, n_drawpoints, void_ratio, record, overshoot)
 
     def with_windows(self, windows: Sequence[Window]) -> DrawnSector:
         """The same drawn elements grouped into other windows (e.g. :func:`cavefrag.hybrid.precision.
@@ -134,16 +143,18 @@ class DrawnSector:
 
 
 def drawn_mass_check(
-    drawn: pd.DataFrame, draw_log_total_kg: float, warm_up_kg: float = 0.0
+    drawn: pd.DataFrame, draw_log_total_kg: float, warm_up_kg: float = 0.0, overshoot_kg: float = 0.0
 ) -> dict[str, float]:
-    """Mass drawn = Σ element masses (+ what the warm-up drew) = Σ over windows (relative differences)."""
+    """Mass drawn = Σ element masses (+ what the warm-up and the overshoot past the plan drew) = Σ over
+    windows (relative differences)."""
     by_window = drawn.groupby("window")["mass_kg"].sum().sum()
     total = float(drawn["mass_kg"].sum())
     return {
         "drawn_kg": total,
         "warm_up_drawn_kg": float(warm_up_kg),
+        "overshoot_drawn_kg": float(overshoot_kg),
         "windows_kg": float(by_window),
-        "relative_difference_log_vs_elements": abs(total + warm_up_kg - draw_log_total_kg)
+        "relative_difference_log_vs_elements": abs(total + warm_up_kg + overshoot_kg - draw_log_total_kg)
         / draw_log_total_kg,
         "relative_difference_windows_vs_elements": abs(float(by_window) - total) / total,
     }

@@ -17,6 +17,7 @@ from cavefrag.cave.elements import build_histories, frame_sample, inertial_numbe
 from cavefrag.cave.history_file import iter_samples
 from cavefrag.cave.kinematics import deformation_gradients, shear_strain_increment
 from cavefrag.cave.runs import run_draw, run_settle
+from cavefrag.cave.schedule import DrawSchedule
 from cavefrag.cave.stress import element_stress_pa
 from cavefrag.cave.zones import ZoneThresholds
 from cavefrag.comminution import psd
@@ -26,6 +27,8 @@ from cavefrag.hybrid.prediction import DrawnSector
 from cavefrag.hybrid.products import CaveMaterial, cave_products, specific_energies
 from cavefrag.hybrid.windows import element_loading
 from tests.cave.tiny_sector import setup_of, tiny_config
+
+UNIT_RATE = DrawSchedule.constant([1.0], 1.0, 0.0)  # 1 kg/month: months = kg
 
 pytestmark = pytest.mark.liggghts
 
@@ -86,12 +89,15 @@ def test_mass_drawn_is_the_sum_of_the_drawn_elements_and_of_the_windows(draw: di
         draw["cfg"]["mine"], draw["cfg"]["cave"],
     )  # fmt: skip
     prediction = sector.predict(CaveMaterial.from_config(draw["cfg"]))
-    assert prediction.window_mass_kg.sum() == pytest.approx(total, rel=1e-12)
+    reported = total - sector.warm_up["drawn_kg"] - sector.overshoot["drawn_kg"]
+    assert prediction.window_mass_kg.sum() == pytest.approx(reported, rel=1e-12)
     assert np.all(prediction.window_mass_kg > 0.0)
+    assert 0.0 < sector.overshoot["drawn_kg"] <= draw["log"].table.groupby("step")["mass_kg"].sum().max()
     # mass is the clock: the draw stopped at the last report month of the drawpoint's own clock
-    months = draw["log"].table["month"]
-    assert months.max() < 1.0 <= draw["summary"]["slowest_month"]
-    assert total / draw["setup"].rates_kg_per_month[0] == pytest.approx(1.0, abs=0.1)
+    table, rate = draw["log"].table, draw["setup"].schedule.plans[0].rates_kg_per_month[0]
+    assert draw["summary"]["slowest_month"] >= 1.0
+    in_plan = table["mass_kg"][table["month"] < 1.0].sum()  # the schedule's month within one element
+    assert abs(in_plan - rate * 1.0) <= table["mass_kg"].max()
 
 
 @pytest.fixture(scope="module")
@@ -188,7 +194,7 @@ def test_stress_atom_in_the_column_matches_the_weight_above(draw: dict) -> None:
     """σ_zz from stress/atom ÷ (V/φ) at mid-column against the weight of the elements above per area."""
     first = next(iter(iter_samples(draw["root"] / "histories.h5")))[1]
     frame_path = sorted((draw["draw_dir"] / "frames").glob("frame_*.bin"), key=lambda p: int(p.stem[6:]))[0]
-    _, sample = frame_sample(frame_path, DrawLog(pd.DataFrame({"step": [], "mass_kg": []}), (1.0,)))
+    _, sample = frame_sample(frame_path, DrawLog(pd.DataFrame({"step": [], "mass_kg": []}), UNIT_RATE))
     setup = draw["setup"]
     g = setup.geometry
     z = sample.positions_m[:, 2]
@@ -289,20 +295,22 @@ def test_unequal_draw_rates_draw_mass_in_proportion(tmp_path: Path) -> None:
     setup = setup_of(cfg)
     run_settle(setup, tmp_path, tmp_path / "settle.log")
     summary = run_draw(setup, tmp_path, tmp_path, tmp_path / "draw.log")
-    log = read_draw_log(tmp_path / "drawn", setup.rates_kg_per_month)
+    log = read_draw_log(tmp_path / "drawn", setup.schedule)
+    rates = np.array([plan.rates_kg_per_month[0] for plan in setup.schedule.plans])
     mass = log.table.groupby("drawpoint")["mass_kg"].sum()
     batch = log.table.groupby(["drawpoint", "step"])["mass_kg"].sum().max()
-    months = mass / np.asarray(setup.rates_kg_per_month)
+    months = mass / rates
     assert summary["slowest_month"] >= 0.5
-    assert np.all(months >= 0.5) and np.all(months <= 0.5 + batch / min(setup.rates_kg_per_month))
+    assert np.all(months >= 0.5) and np.all(months <= 0.5 + batch / rates.min())
     assert mass[1] / mass[0] == pytest.approx(2.0, rel=0.1)
-    assert log.table["month"].max() < 0.5
+    in_plan = log.table[log.table["month"] < 0.5].groupby("drawpoint")["mass_kg"].sum()
+    np.testing.assert_allclose(in_plan, 0.5 * rates, atol=log.table["mass_kg"].max())  # within one element
 
 
 def test_strain_of_a_homogeneous_deformation_of_the_real_packing_is_recovered(draw: dict) -> None:
     """The settled packing of the DEM sheared affinely in x–z (periodic in x, y): F and Γ exact."""
     frame = sorted((draw["draw_dir"] / "frames").glob("frame_*.bin"), key=lambda p: int(p.stem[6:]))[0]
-    _, sample = frame_sample(frame, DrawLog(pd.DataFrame({"step": [], "mass_kg": []}), (1.0,)))
+    _, sample = frame_sample(frame, DrawLog(pd.DataFrame({"step": [], "mass_kg": []}), UNIT_RATE))
     g = draw["setup"].geometry
     lo, hi = np.array([0.0, 0.0, -10.0]), np.array([g.length_x_m, g.length_y_m, g.top_m + 20.0])
     gamma = 0.02

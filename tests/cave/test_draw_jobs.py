@@ -19,12 +19,15 @@ from cavefrag.cave.draw_log import DRAW_LOG_COLUMNS, DrawLog
 from cavefrag.cave.energy_check import shear_work_against_gravity
 from cavefrag.cave.keys import draw_params, settle_params
 from cavefrag.cave.resolution import compression_by_zone
+from cavefrag.cave.schedule import DrawSchedule
 from cavefrag.cave.setup import CaveSetup
 from cavefrag.comminution.compression import HardinParameters, void_ratio_from_porosity
 from cavefrag.comminution.psd_table import write_psd_csv
 from cavefrag.config import load_config
 from cavefrag.core.constants import STANDARD_GRAVITY_M_S2
 from tests.cave.sheared_samples import PHI, accumulate, make_sample, scene, shuffled_samples
+
+UNIT_RATE = DrawSchedule.constant([1.0], 1.0, 0.0)  # 1 kg/month: months = kg
 
 REPO = Path(__file__).resolve().parents[2]
 LOG = logging.getLogger("cavefrag.tests.draw_jobs")
@@ -41,7 +44,7 @@ def draw_log(table: dict, rows: list[int]) -> DrawLog:
     frame["id"] = table["id"][rows]
     frame["mass_kg"] = table["mass_kg"][rows]
     frame["step"] = 10
-    return DrawLog(frame, (1.0,))
+    return DrawLog(frame, UNIT_RATE)
 
 
 def fake_table() -> dict[str, np.ndarray]:

@@ -106,7 +106,7 @@ def test_draw_job_resumes_beside_the_restart_and_writes_its_summary(cfg, runs, t
     assert json.loads(summary.read_text()) == record == {**DRAWN, "config_hash": "d1"}
     assert caplog.records[-1].getMessage() == "drew 5e+04 kg in 40 events (30 s, 2e+05 atom-steps/s)"
     first = caplog.records[0].getMessage()
-    assert first.startswith("drawing 5.11 months at 9.131e+06 kg/month per drawpoint")
+    assert first.startswith("drawing 5.11 months by constant rates (mean 9.131e+06 kg/month a drawpoint)")
 
 
 def test_calibration_record_adds_the_run_after_the_measurement(cfg):

@@ -69,7 +69,7 @@ def test_the_sector_draws_without_losing_an_element(mine, sector, tmp_path):
     (tmp_path / "settle").mkdir()
     settled = run_settle(setup, tmp_path / "settle", tmp_path / "settle.log", ranks=2)
     summary = run_draw(setup, tmp_path / "settle", tmp_path / "draw", tmp_path / "draw.log", ranks=2)
-    log = read_draw_log(tmp_path / "draw" / "drawn", setup.rates_kg_per_month).table
+    log = read_draw_log(tmp_path / "draw" / "drawn", setup.schedule).table
     assert summary["slowest_month"] >= 0.05
     inserted = summary["top_up_layers"] * layer_size(setup)
     assert settled["elements"] + inserted == len(log) + summary["remaining_elements"]

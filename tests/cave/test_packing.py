@@ -140,6 +140,6 @@ def test_a_layer_read_in_when_the_check_zone_is_empty_cannot_touch_the_column(de
 
 
 def test_enough_draw_layers_for_the_whole_draw(default_setup):
-    drawn_mass = default_setup.total_rate_kg_per_month * default_setup.draw_months
+    drawn_mass = default_setup.drawn_kg
     layer_mass = layer_size(default_setup) * default_setup.element_mass_kg(default_setup.element_radius_m)
     assert draw_layer_count(default_setup) >= 1.5 * drawn_mass / layer_mass

@@ -31,7 +31,8 @@ def test_default_sector_rates_opening_and_timestep():
     cfg["cave"]["draw"]["rate_factors"] = [1.0, 2.0, 1.0, 0.5]
     setup = CaveSetup.from_config(settle_params(cfg), draw_params(cfg))
     rate = cfg["mine"]["draw_rate_t_per_day"] * 1000.0 * DAYS_PER_MONTH
-    np.testing.assert_allclose(setup.rates_kg_per_month, [rate, 2 * rate, rate, 0.5 * rate])
+    rates = [plan.rates_kg_per_month for plan in setup.schedule.plans]
+    assert rates == [(rate,), (2 * rate,), (rate,), (0.5 * rate,)]  # one segment each, for the whole draw
     assert setup.mine_opening_m == 4.5
     assert setup.geometry.opening_m == pytest.approx(MIN_OPENING_DIAMETERS * 2 * setup.radius_large_m)
     assert setup.timestep_s == pytest.approx(0.05 * setup.time_limits_s()["linear contact time"])
@@ -66,7 +67,8 @@ def test_the_warm_up_draws_one_column_mass_before_month_0():
     column_kg = (
         g.footprint_m2 * g.column_height_m * mine["rock_density_kg_m3"] * (1.0 - mine["bulk_porosity"])
     )
-    assert setup.warm_up_months == pytest.approx(column_kg / setup.total_rate_kg_per_month, rel=1e-12)
+    total_rate = sum(plan.rates_kg_per_month[0] for plan in setup.schedule.plans)
+    assert setup.warm_up_months == pytest.approx(column_kg / total_rate, rel=1e-12)
     assert setup.draw_months == pytest.approx(setup.warm_up_months + max(mine["report_months"]), rel=1e-12)
     cfg["cave"]["draw"]["warm_up_columns"] = 0.0
     bare = CaveSetup.from_config(settle_params(cfg), draw_params(cfg))
@@ -78,7 +80,6 @@ def test_drawn_elements_get_the_mines_months_and_a_complete_history_flag():
     log = DrawLog(
         pd.DataFrame({"id": [1, 2, 3], "drawpoint": 0, "step": [10, 20, 30], "mass_kg": 1.0, "radius_m": 1.0,
                       "x_m": 0.0, "y_m": 0.0, "z_m": 0.0, "month": [2.0, 12.0, 15.0]}),
-        rates_kg_per_month=(1.0,),
     )  # fmt: skip
     table = {"id": np.array([3, 2, 1]), "entry_month": np.array([11.0, 0.5, 0.0])}
     table |= {k: np.zeros(3) for k in ("gamma", "stress_gamma_pa", "max_mean_stress_pa")}

@@ -140,7 +140,7 @@ properties:
         minItems: 1
         items: {type: number, exclusiveMinimum: 0, maximum: 600}
         default: [6, 12]
-        description: draw times at which drawpoint PSDs are reported (months)
+        description: "draw times at which drawpoint PSDs are reported (months): the ends of the reporting windows; when cave.draw.schedule_csv is given and this key is not, the schedule's period starts and ends"
 
   size_classes:
     type: object
@@ -342,6 +342,7 @@ properties:
             items: {type: number, minimum: 0.05, maximum: 20}
             maxItems: 64
             description: "per-drawpoint multiples of mine.draw_rate_t_per_day, x fastest (null = all 1: uniform, interactive draw) (-)"
+          schedule_csv: {type: [string, "null"], default: null, maxLength: 500, description: "production schedule (CSV: drawpoint, period_start_month, period_end_month, tonnes; docs/schedule.md): each drawpoint draws its tonnes over each of its periods and is idle between them; replaces draw_rate_t_per_day and rate_factors (null = constant rates)"}
           event_steps: {type: integer, minimum: 10, maximum: 1000000, default: 800, description: "DEM steps between extraction events: sets the (accelerated) draw speed (-); 800 keeps the drawpoint P50 within 0.9 % of 1600 (400: 8 %, docs/speed_accuracy.md)"}
           extraction_height_m: {type: [number, "null"], exclusiveMinimum: 0, maximum: 30, default: null, description: "height of the extraction zone above each opening; elements whose centres are in it are drawn at an event (m); null = 1.5 element diameters"}
           sample_every_events: {type: integer, minimum: 1, maximum: 100000, default: 1, description: "element states are sampled every this many events (-); an element drawn between samples loses the strain of its last stretch, which is where it shears most"}
