@@ -56,6 +56,7 @@ def isolated_draw_config(cfg: Mapping[str, Any]) -> dict[str, Any]:
     draw = out["cave"]["draw"]
     draw.update(
         rate_factors=None,
+        schedule_csv=None,
         sample_every_events=1,
         energy_every_steps=draw["event_steps"],
         warm_up_columns=0.0,

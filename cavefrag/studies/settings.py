@@ -92,12 +92,14 @@ def _set(cfg: dict[str, Any], dotted: str, value: Any) -> None:
 
 def study_base(cfg: Mapping[str, Any], study: str) -> dict[str, Any]:
     """The config every setting of ``study`` starts from: the mine's, with the cave study's sector
-    and report months for the cave (the sector keys were validated with the rest of the config)."""
+    and report months for the cave, drawn at the mine's constant ``draw_rate_t_per_day`` (not by its
+    schedule: the study's months are its own; the sector keys were validated with the rest)."""
     base = copy.deepcopy(dict(cfg))
     if study == "cave":
         cave_study = cfg["speed_accuracy"]["cave"]
         base["cave"]["sector"].update(cave_study["sector"])
         base["mine"]["report_months"] = list(cave_study["report_months"])
+        base["cave"]["draw"]["schedule_csv"] = None
     return base
 
 
