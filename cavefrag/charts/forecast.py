@@ -45,7 +45,8 @@ def _grid_of(table: pd.DataFrame, column: str, drawpoints: list[str], periods: l
 
 def forecast_heatmap(table: pd.DataFrame, path: str | Path, *, title: str = "") -> Path:
     """Drawpoint × period heat maps of P80 (mm) and % oversize from the wide forecast table, each value
-    written in its cell ("–" where the drawpoint drew nothing)."""
+    written in its cell ("–" where the drawpoint drew nothing) with its P5–P95 band below it when the
+    table has one (the uncertainty study's)."""
     missing = [c for c in HEATMAP_COLUMNS if c not in table.columns]
     if missing:
         raise ValueError(f"the forecast table lacks column(s) {missing}; expected forecast/drawpoints.csv")
@@ -53,20 +54,26 @@ def forecast_heatmap(table: pd.DataFrame, path: str | Path, *, title: str = "") 
         raise ValueError("the forecast table is empty")
     drawpoints = list(dict.fromkeys(table["drawpoint"]))
     periods = list(dict.fromkeys(table["period"]))
+
+    def grids(column: str, scale: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The column's values and its P5 and P95 (NaN where the table has no band)."""
+        values = [
+            _grid_of(table, name, drawpoints, periods) * scale
+            if name in table
+            else np.full((len(drawpoints), len(periods)), np.nan)
+            for name in (column, f"{column}_p05", f"{column}_p95")
+        ]
+        return values[0], values[1], values[2]
+
     panels = (
-        ("P80", _grid_of(table, "p80_m", drawpoints, periods) * MM_PER_M, "P80 (mm)", "viridis", "{:.0f}"),
-        (
-            "% oversize",
-            _grid_of(table, "percent_oversize", drawpoints, periods),
-            "oversize (% of mass)",
-            "magma_r",
-            "{:.1f}",
-        ),
+        ("P80", *grids("p80_m", MM_PER_M), "P80 (mm)", "viridis", "{:.0f}"),
+        ("% oversize", *grids("percent_oversize", 1.0), "oversize (% of mass)", "magma_r", "{:.1f}"),
     )
+    banded = any(np.isfinite(p[2]).any() for p in panels)
     fig, axes = plt.subplots(
         1, 2, figsize=heatmap_figsize(len(drawpoints), len(periods)), constrained_layout=True
     )
-    for ax, (name, values, unit, cmap, fmt) in zip(axes, panels, strict=True):
+    for ax, (name, values, low_band, high_band, unit, cmap, fmt) in zip(axes, panels, strict=True):
         shown = np.ma.masked_invalid(values)
         low, high = (np.nanmin(values), np.nanmax(values)) if np.isfinite(values).any() else (0.0, 1.0)
         spread = 0.05 * max(abs(high), 1e-9)  # near-equal cells keep near-equal colours
@@ -77,20 +84,17 @@ def forecast_heatmap(table: pd.DataFrame, path: str | Path, *, title: str = "") 
         for (i, j), value in np.ndenumerate(values):
             red, green, blue, _ = image.cmap(image.norm(value)) if np.isfinite(value) else (1, 1, 1, 1)
             colour = "white" if 0.299 * red + 0.587 * green + 0.114 * blue < 0.5 else "black"
+            text = fmt.format(value) if np.isfinite(value) else "–"
+            if np.isfinite(value) and np.isfinite(low_band[i, j]):
+                text += f"\n{fmt.format(low_band[i, j])}–{fmt.format(high_band[i, j])}"
             ax.text(
-                j,
-                i,
-                fmt.format(value) if np.isfinite(value) else "–",
-                ha="center",
-                va="center",
-                fontsize="small",
-                color=colour,
+                j, i, text, ha="center", va="center", fontsize="x-small" if banded else "small", color=colour
             )
         ax.set_xticks(range(len(periods)), periods)
         ax.set_yticks(range(len(drawpoints)), drawpoints)
         ax.set_xlabel("period (months of the mine)")
         ax.set_ylabel("drawpoint")
-        ax.set_title(name, fontsize="medium")
+        ax.set_title(f"{name} (P5–P95 below)" if banded else name, fontsize="medium")
         bar = fig.colorbar(image, ax=ax, label=unit)
         bar.ax.yaxis.get_major_formatter().set_useOffset(False)
     if title:

@@ -25,9 +25,7 @@ def broadcasts(shape: tuple[int, ...], lead: tuple[int, ...]) -> bool:
         return False
 
 
-def row_values(
-    name: str, values: float | NDArray[np.float64], shape: tuple[int, ...]
-) -> NDArray[np.float64]:
+def row_values(name: str, values: float | NDArray[np.float64], shape: tuple[int, ...]) -> NDArray[np.float64]:
     """``values`` (a scalar, or an array broadcasting to ``shape[:-1]``) laid out contiguously over
     ``shape``, the same per row: one operand layout whatever the batch, so each element gets the
     same bits as alone."""

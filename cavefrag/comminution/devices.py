@@ -73,7 +73,6 @@ def device_names(devices: Sequence[Device]) -> Iterator[str]:
         yield from device_names(getattr(device, "oversize", ()))
 
 
-
 @dataclass(frozen=True, kw_only=True)
 class Screen:
     """Screen or grizzly with Whiten's efficiency curve plus bypass (Napier-Munn et al. 1996).

@@ -28,6 +28,7 @@ import numpy as np
 import pandas as pd
 from numpy.typing import ArrayLike, NDArray
 
+from cavefrag.cave.schedule import drawpoint_name
 from cavefrag.comminution.psd import SUMMARY_STATISTICS, SizeGrid, check_psd, psd_statistics
 from cavefrag.core import checks
 from cavefrag.hybrid.windows import Window
@@ -46,17 +47,37 @@ class Column:
     description: str
 
 
+BAND = (
+    "{} percentile of the {} over the uncertainty study's samples, DEM histories fixed (NaN without "
+    "the study: docs/uncertainty.md)"
+)
 COLUMNS: tuple[Column, ...] = (
     Column("drawpoint", "drawpoint", "-", "drawpoint name DP01, DP02, … (index + 1)"),
     Column("drawpoint_index", "drawpoint_index", "-", "the sector's drawpoint index k = j·drawpoints_x + i"),
-    Column("period", "period", "-", "period label (today the reporting window of mine.report_months)"),
+    Column(
+        "period",
+        "period",
+        "-",
+        "period label: the reporting window of mine.report_months (by default the schedule's periods)",
+    ),
     Column("period_start_month", "period_start", "month", "first month of the period (months of the mine)"),
     Column("period_end_month", "period_end", "month", "end of the period, exclusive (months of the mine)"),
     Column("tonnes_t", "tonnes", "t", "ore drawn from the drawpoint in the period (0 if none)"),
+    Column(
+        "scheduled_t",
+        "scheduled_tonnes",
+        "t",
+        "tonnes the schedule planned (cave.draw.schedule_csv, or the constant rates): tonnes_t within "
+        "one element",
+    ),
     Column("p50_m", "p50", "m", "size 50 % of the drawn mass passes (NaN if nothing drawn)"),
     Column("p80_m", "p80", "m", "size 80 % of the drawn mass passes (NaN if nothing drawn)"),
+    Column("p80_m_p05", "p80_p05", "m", BAND.format("5th", "P80")),
+    Column("p80_m_p95", "p80_p95", "m", BAND.format("95th", "P80")),
     Column("percent_below_1mm", "percent_below_1mm", "%", "mass percentage finer than 1 mm"),
     Column("percent_oversize", "percent_oversize", "%", "mass percentage coarser than cave.oversize_m"),
+    Column("percent_oversize_p05", "percent_oversize_p05", "%", BAND.format("5th", "% oversize")),
+    Column("percent_oversize_p95", "percent_oversize_p95", "%", BAND.format("95th", "% oversize")),
     Column("oversize_t", "oversize", "t", "tonnes coarser than cave.oversize_m: tonnes × % oversize / 100"),
     Column(
         "oversize_fragments_per_kt",
@@ -71,18 +92,13 @@ COLUMNS: tuple[Column, ...] = (
         "mass-weighted mean HOD of the period's ore: cumulative t drawn (warm-up included) / column t per m",
     ),
 )
+BAND_COLUMNS = ("p80_m_p05", "p80_m_p95", "percent_oversize_p05", "percent_oversize_p95")
+"""The band columns (5th and 95th percentiles), from the uncertainty study
+(:mod:`cavefrag.studies.uncertainty.drawpoint_bands`)."""
 KEY_COLUMNS = ("drawpoint", "drawpoint_index", "period", "period_start_month", "period_end_month")
 """The columns that name a row; the others are quantities (one row each in the long table)."""
 LONG_COLUMNS = ("drawpoint", "period", "period_start_month", "period_end_month", "quantity", "value", "unit")
 SAG_FEED_COLUMNS = ("period", "period_start_month", "period_end_month", *SUMMARY_STATISTICS)
-
-
-def drawpoint_name(k: int) -> str:
-    """The name of the sector's drawpoint ``k`` (0-based, row-major k = j·drawpoints_x + i,
-    :mod:`cavefrag.cave.geometry`): ``DP01`` for k = 0, two digits at least."""
-    if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or k < 0:
-        raise ValueError(f"a drawpoint index is an integer ≥ 0, got {k!r}")
-    return f"DP{int(k) + 1:02d}"
 
 
 def column_tonnes_per_m(
@@ -200,10 +216,14 @@ def drawpoint_forecast(
     draw_log: pd.DataFrame,
     windows: Sequence[Window],
     params: Mapping[str, Any],
+    scheduled_t: NDArray[np.float64],
+    bands: pd.DataFrame | None = None,
 ) -> pd.DataFrame:
     """The wide table of :data:`COLUMNS`, one row per (drawpoint, period): ``params`` holds
     ``rock_density_kg_m3``, ``bulk_porosity``, ``oversize_m``, ``fragment_shape_factor``,
-    ``spacing_x_m`` and ``spacing_y_m``. Rows in period order, then drawpoint."""
+    ``spacing_x_m`` and ``spacing_y_m``; ``scheduled_t`` (periods, drawpoints) the planned tonnes;
+    ``bands`` the uncertainty study's ``drawpoint_bands.csv`` (None: NaN bands). Rows in period order,
+    then drawpoint."""
     labels = [w.label for w in windows]
     grid, retained, mass = drawpoint_arrays(drawpoint_psds, labels)
     n_p, n_dp = mass.shape
@@ -224,6 +244,10 @@ def drawpoint_forecast(
     )
     hod = mean_heights_of_draw(drawn, heights_of_draw(draw_log, per_m), n_p, n_dp)
     tonnes = mass / KG_PER_T
+    if np.shape(scheduled_t) != mass.shape:
+        raise ValueError(
+            f"scheduled tonnes of shape {np.shape(scheduled_t)} for {n_p} periods × {n_dp} drawpoints"
+        )
     period, dp = np.divmod(np.arange(n_p * n_dp), n_dp)
     table = {
         "drawpoint": [drawpoint_name(int(k)) for k in dp],
@@ -232,12 +256,27 @@ def drawpoint_forecast(
         "period_start_month": [windows[k].start_month for k in period],
         "period_end_month": [windows[k].end_month for k in period],
         "tonnes_t": tonnes.ravel(),
+        "scheduled_t": np.asarray(scheduled_t, dtype=float).ravel(),
         **{name: stats[..., j].ravel() for j, name in enumerate(SUMMARY_STATISTICS)},
         "oversize_t": (tonnes * stats[..., 3] / 100.0).ravel(),
         "oversize_fragments_per_kt": fragments.ravel(),
         "mean_height_of_draw_m": np.where(drew, hod, np.nan).ravel(),
     }
-    return pd.DataFrame(table, columns=[c.name for c in COLUMNS])
+    wide = pd.DataFrame(table)
+    wide = with_bands(wide, bands)
+    return wide[[c.name for c in COLUMNS]]
+
+
+def with_bands(wide: pd.DataFrame, bands: pd.DataFrame | None) -> pd.DataFrame:
+    """``wide`` with the band columns of ``bands`` (matched on drawpoint and period; NaN where a row has
+    none, e.g. a drawpoint that drew nothing, or every row without ``bands``)."""
+    if bands is None:
+        return wide.assign(**{name: np.nan for name in BAND_COLUMNS})
+    missing = sorted({"drawpoint", "period", *BAND_COLUMNS} - set(bands.columns))
+    if missing:
+        raise ValueError(f"the drawpoint bands lack column(s) {missing}")
+    keep = bands[["drawpoint", "period", *BAND_COLUMNS]]
+    return wide.merge(keep, on=["drawpoint", "period"], how="left", validate="1:1")
 
 
 def long_table(wide: pd.DataFrame) -> pd.DataFrame:

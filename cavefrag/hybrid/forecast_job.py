@@ -15,7 +15,10 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
+from numpy.typing import NDArray
 
+from cavefrag.cave.schedule import DrawSchedule
+from cavefrag.cave.setup import CaveSetup
 from cavefrag.comminution.psd_table import read_psd_csv
 from cavefrag.core.files import write_dataframe_csv, write_json
 from cavefrag.hybrid.forecast import (
@@ -26,7 +29,7 @@ from cavefrag.hybrid.forecast import (
     sag_feed_table,
 )
 from cavefrag.hybrid.precision import three_digits
-from cavefrag.hybrid.windows import reporting_windows
+from cavefrag.hybrid.windows import Window, reporting_windows
 
 Outputs = Mapping[str, str | Path]
 """The rule's named outputs: ``drawpoints``, ``long``, ``columns``, ``sag_feed`` → path."""
@@ -48,6 +51,35 @@ def check_period_tonnes(wide: pd.DataFrame, drawn: pd.DataFrame, labels: Sequenc
             )
 
 
+def scheduled_tonnes(schedule: DrawSchedule, windows: Sequence[Window]) -> NDArray[np.float64]:
+    """Tonnes (periods, drawpoints) each drawpoint's plan draws in each period (mine months: the
+    schedule's DEM months less its warm-up)."""
+    w = schedule.warm_up_months
+    return (
+        np.array(
+            [
+                [p.kg_at(w + win.end_month) - p.kg_at(w + win.start_month) for p in schedule.plans]
+                for win in windows
+            ]
+        )
+        / KG_PER_T
+    )
+
+
+def check_scheduled_tonnes(wide: pd.DataFrame, element_t: float) -> float:
+    """The largest |drawn − scheduled| tonnes of any drawpoint and period; raise when one is more than
+    ``element_t`` (the largest drawn element) apart: each element counts in the period its middle falls
+    in (:mod:`cavefrag.cave.draw_log`), so a drawpoint that kept to its schedule is within one."""
+    gap = (wide["tonnes_t"] - wide["scheduled_t"]).abs()
+    worst = wide.loc[gap.idxmax()]
+    if gap.max() > element_t:
+        raise ValueError(
+            f"{worst['drawpoint']} {worst['period']}: drew {worst['tonnes_t']:.6g} t, the schedule "
+            f"{worst['scheduled_t']:.6g} t: more than one element ({element_t:.3g} t) apart"
+        )
+    return float(gap.max())
+
+
 def period_summary(wide: pd.DataFrame, label: str) -> str:
     """One log line of a period: its tonnes, the coarsest drawpoint by P80, total oversize tonnes (to
     the digits of the written tables, :func:`printed`)."""
@@ -66,7 +98,8 @@ def period_summary(wide: pd.DataFrame, label: str) -> str:
 
 
 PRINTED_COLUMNS = (
-    "tonnes_t", "p50_m", "p80_m", "percent_below_1mm", "percent_oversize", "oversize_t",
+    "tonnes_t", "scheduled_t", "p50_m", "p80_m", "p80_m_p05", "p80_m_p95", "percent_below_1mm",
+    "percent_oversize", "percent_oversize_p05", "percent_oversize_p95", "oversize_t",
     "oversize_fragments_per_kt", "mean_height_of_draw_m",
 )  # fmt: skip
 """The figures of the written tables: 3 significant digits, percentages also to 0.01 pp
@@ -88,6 +121,7 @@ def forecast_job(
     drawn_elements: str | Path,
     draw_log: str | Path,
     sag_feed: Sequence[str | Path],
+    bands: str | Path | None,
     params: Mapping[str, Any],
     outputs: Outputs,
     log: logging.Logger,
@@ -95,12 +129,28 @@ def forecast_job(
     """Rule ``forecast``: write ``drawpoints`` (the wide table), ``long`` (its tidy form), ``columns``
     (its columns' units and meanings) and ``sag_feed`` (one PSD CSV per window of
     ``params["report_months"]``, in order); return the wide table. ``params`` also holds the keys of
-    :func:`cavefrag.hybrid.forecast.drawpoint_forecast`."""
+    :func:`cavefrag.hybrid.forecast.drawpoint_forecast` and the DEM's ``settle`` and ``draw`` params
+    (its schedule); ``bands`` is the uncertainty study's ``drawpoint_bands.csv`` or None."""
     windows = reporting_windows(params["report_months"])
     labels = [w.label for w in windows]
     drawn = pd.read_csv(drawn_elements)
-    wide = drawpoint_forecast(pd.read_csv(drawpoint_psds), drawn, pd.read_csv(draw_log), windows, params)
+    schedule = CaveSetup.from_config(params["settle"], params["draw"]).schedule
+    wide = drawpoint_forecast(
+        pd.read_csv(drawpoint_psds),
+        drawn,
+        pd.read_csv(draw_log),
+        windows,
+        params,
+        scheduled_tonnes(schedule, windows),
+        None if bands is None else pd.read_csv(bands),
+    )
     check_period_tonnes(wide, drawn, labels)
+    gap_t = check_scheduled_tonnes(wide, float(drawn["mass_kg"].max()) / KG_PER_T)
+    log.info(
+        "drawn against scheduled tonnes (%s): at most %.3g t apart in any drawpoint and period",
+        schedule.source,
+        gap_t,
+    )
     write_dataframe_csv(outputs["drawpoints"], printed(wide), float_format=None)
     write_dataframe_csv(outputs["long"], long_table(printed(wide)), float_format=None)
     write_json(outputs["columns"], columns_description())
@@ -111,4 +161,12 @@ def forecast_job(
     return wide
 
 
-__all__ = ["PRINTED_COLUMNS", "check_period_tonnes", "forecast_job", "period_summary", "printed"]
+__all__ = [
+    "PRINTED_COLUMNS",
+    "check_period_tonnes",
+    "check_scheduled_tonnes",
+    "forecast_job",
+    "period_summary",
+    "printed",
+    "scheduled_tonnes",
+]

@@ -106,7 +106,7 @@ def three_digits(name: str, value: float) -> float:
     if not math.isfinite(value):
         return value
     kept = float(f"{value:.3g}")
-    return kept if name in RELATIVE_FIGURES else round(kept, 2)
+    return round(kept, 2) if name.startswith("percent") else kept
 
 
 def stage_errors(

@@ -37,6 +37,7 @@ from cavefrag.studies.joint_predictions import Campaign, PredictionGrid, least_s
 from cavefrag.studies.settings import KNOBS, Setting
 from cavefrag.studies.shear_study import shear_metrics, shear_table
 from cavefrag.studies.speed_accuracy import annotate, benchmark_seconds, speed_accuracy_chart
+from cavefrag.studies.uncertainty.drawpoint_bands import drawpoint_bands
 from cavefrag.studies.uncertainty.propagation import propagate
 from cavefrag.studies.uncertainty.study import (
     SENSITIVITY_OUTPUTS,
@@ -115,6 +116,9 @@ def uncertainty(
     deterministic = np.array([psd.passing(read_psd_csv(path)[1]) for path in deterministic_csvs])
     deterministic = deterministic.reshape(len(windows), -1, deterministic.shape[-1])
     write_dataframe_csv(outputs["bands"], band_table(study.model.grid, result))
+    if "drawpoint_bands" in outputs:  # the DEM cave: the forecast's bands per drawpoint and period
+        bands = drawpoint_bands(study.model, samples, cfg["cave"]["oversize_m"], section["element_bins"])
+        write_dataframe_csv(outputs["drawpoint_bands"], bands)
     statistics = statistics_table(result, samples.band_rows)
     write_dataframe_csv(outputs["statistics"], statistics)
     write_dataframe_csv(outputs["sensitivity"], sensitivity)

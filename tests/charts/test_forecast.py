@@ -49,7 +49,9 @@ def tables(n_drawpoints=5, months=(6, 12, 18)):
             if mass:
                 drawn.append({"id": 100 * k + dp, "drawpoint": dp, "mass_kg": mass, "window": k, "step": k})
     table, elements = pd.concat(rows, ignore_index=True), pd.DataFrame(drawn)
-    return table, drawpoint_forecast(table, elements, elements, windows, PARAMS)
+    planned = table.groupby(["window", "drawpoint"], sort=False)["mass_kg"].first().to_numpy() / 1000.0
+    scheduled = planned.reshape(len(windows), n_drawpoints)
+    return table, drawpoint_forecast(table, elements, elements, windows, PARAMS, scheduled)
 
 
 def pixels(figsize):
@@ -70,7 +72,27 @@ def test_forecast_heatmap(tmp_path, keep_figure, monkeypatch):
     texts = [t.get_text() for t in p80.texts]
     assert len(texts) == 15 and texts.count("–") == 1
     assert texts[0] == f"{1000.0 * wide['p80_m'].iloc[0]:.0f}"
-    assert len(oversize.texts) == 15
+    assert len(oversize.texts) == 15 and p80.get_title() == "P80"
+
+
+@pytest.mark.slow
+def test_forecast_heatmap_writes_each_band_under_its_value(tmp_path, keep_figure, monkeypatch):
+    monkeypatch.setattr(charts, "save_png", keep_figure_spy(keep_figure, charts.save_png))
+    _, wide = tables()
+    wide = wide.assign(p80_m_p05=0.9 * wide["p80_m"], p80_m_p95=1.2 * wide["p80_m"])
+    wide = wide.assign(percent_oversize_p05=wide["percent_oversize"] - 1.0)
+    wide = wide.assign(percent_oversize_p95=wide["percent_oversize"] + 2.0)
+    charts.forecast_heatmap(wide, tmp_path / "heat.png")
+    p80, oversize = keep_figure[0].axes[:2]
+    first = wide.iloc[0]
+    expected = f"{1000 * first['p80_m']:.0f}\n{900 * first['p80_m']:.0f}–{1200 * first['p80_m']:.0f}"
+    assert p80.texts[0].get_text() == expected and "P5–P95" in p80.get_title()
+    assert (
+        oversize.texts[0]
+        .get_text()
+        .endswith(f"{first['percent_oversize'] - 1.0:.1f}–{first['percent_oversize'] + 2.0:.1f}")
+    )
+    assert [t.get_text() for t in p80.texts].count("–") == 1  # the empty cell has no band
 
 
 @pytest.mark.slow

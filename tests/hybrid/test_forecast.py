@@ -10,6 +10,7 @@ import pytest
 
 from cavefrag.comminution import psd
 from cavefrag.hybrid.forecast import (
+    BAND_COLUMNS,
     COLUMNS,
     KEY_COLUMNS,
     column_tonnes_per_m,
@@ -116,7 +117,7 @@ def psd_table(masses):
     return pd.concat(rows, ignore_index=True)
 
 
-def forecast_case(masses):
+def forecast_case(masses, bands=None):
     windows = reporting_windows([6, 12])
     table = psd_table(masses)
     drawn = pd.DataFrame(
@@ -128,7 +129,7 @@ def forecast_case(masses):
         ]
     )
     log = drawn[["id", "drawpoint", "mass_kg"]].assign(step=drawn["window"] * 100)
-    return drawpoint_forecast(table, drawn, log, windows, PARAMS)
+    return drawpoint_forecast(table, drawn, log, windows, PARAMS, np.array(masses) / 1000.0, bands)
 
 
 def test_the_wide_table():
@@ -144,10 +145,12 @@ def test_the_wide_table():
     )
     empty = wide[wide["tonnes_t"] == 0.0]
     assert len(empty) == 2
-    quantities = [c.name for c in COLUMNS if c.name not in KEY_COLUMNS and c.name != "tonnes_t"]
+    assert wide["scheduled_t"].tolist() == [m / 1000.0 for window in masses for m in window]
+    quantities = [c.name for c in COLUMNS if c.name not in (*KEY_COLUMNS, "tonnes_t", "scheduled_t")]
     assert empty[quantities].isna().all().all()
     drew = wide[wide["tonnes_t"] > 0.0]
-    assert drew[quantities].notna().all().all()
+    figures = [name for name in quantities if name not in BAND_COLUMNS]
+    assert drew[figures].notna().all().all() and wide[list(BAND_COLUMNS)].isna().all().all()
     expected = psd.summary_statistics(GRID, psd.rosin_rammler(GRID, 0.6, 1.0), 1.5)
     row = wide.iloc[1]
     assert row["p80_m"] == pytest.approx(expected["p80_m"], rel=1e-12)
@@ -156,13 +159,28 @@ def test_the_wide_table():
     assert wide.iloc[3]["mean_height_of_draw_m"] == pytest.approx((2500.0 + 500.0) / per_m)
 
 
+def test_the_bands_join_their_drawpoint_and_period():
+    masses = [[2.5e6, 1.25e6, 0.0], [1e6, 0.0, 3e6]]
+    bands = pd.DataFrame(
+        {"drawpoint": ["DP02", "DP01"], "period": ["00-06mo", "06-12mo"]}
+        | {name: [0.1 * (j + 1), 0.2 * (j + 1)] for j, name in enumerate(BAND_COLUMNS)}
+    )
+    wide = forecast_case(masses, bands)
+    assert wide.loc[1, list(BAND_COLUMNS)].tolist() == pytest.approx([0.1, 0.2, 0.3, 0.4])
+    assert wide.loc[3, list(BAND_COLUMNS)].tolist() == pytest.approx([0.2, 0.4, 0.6, 0.8])
+    assert wide.drop(index=[1, 3])[list(BAND_COLUMNS)].isna().all().all()
+    with pytest.raises(ValueError, match="lack column"):
+        forecast_case(masses, bands.drop(columns="p80_m_p95"))
+
+
 def test_a_bad_drawpoint_table_is_refused():
     table = psd_table([[1e6], [1e6]])
     windows = reporting_windows([6, 12])
+    none, planned = pd.DataFrame(), np.zeros((2, 1))
     with pytest.raises(ValueError, match="windows"):
-        drawpoint_forecast(table, pd.DataFrame(), pd.DataFrame(), reporting_windows([6]), PARAMS)
+        drawpoint_forecast(table, none, none, reporting_windows([6]), PARAMS, planned)
     with pytest.raises(ValueError, match="column"):
-        drawpoint_forecast(table.drop(columns="mass_kg"), pd.DataFrame(), pd.DataFrame(), windows, PARAMS)
+        drawpoint_forecast(table.drop(columns="mass_kg"), none, none, windows, PARAMS, planned)
 
 
 def test_long_table_and_column_description_come_from_columns():

@@ -4,20 +4,39 @@ table, one log line per period, and files of different runs are refused."""
 
 from __future__ import annotations
 
+import copy
 import json
 import logging
 
 import pandas as pd
 import pytest
 
+from cavefrag.cave.keys import draw_params, settle_params
 from cavefrag.core.stages import SAG_FEED_STAGE
 from cavefrag.hybrid.forecast import COLUMNS
 from cavefrag.hybrid.forecast_job import forecast_job, printed
-from tests.hybrid.sectors import default_config, run_workflow
+from tests.cave.schedules import write_schedule
+from tests.hybrid.sectors import WARM_UP_MONTHS, default_config, run_workflow
+
+
+def fake_schedule(made, path, extra_t=0.0):
+    """A schedule CSV of the fake draw's own tonnes per drawpoint and window (DP01's first ``extra_t``
+    more), and the DEM params of the two-drawpoint sector drawn by it."""
+    log = pd.read_csv(made.draw_log)
+    log["window"] = ((log["month"] - WARM_UP_MONTHS) // 6.0).astype(int)
+    drawn = log[log["window"] >= 0].groupby(["drawpoint", "window"])["mass_kg"].sum() / 1000.0
+    rows = [
+        (f"DP{dp + 1:02d}", 6.0 * k, 6.0 * (k + 1), t + extra_t * (dp == k == 0))
+        for (dp, k), t in drawn.items()
+    ]
+    cfg = copy.deepcopy(made.cfg)
+    cfg["cave"]["sector"]["drawpoints_x"] = 2
+    cfg["cave"]["draw"]["schedule_csv"] = str(write_schedule(path, rows))
+    return {"settle": settle_params(cfg), "draw": draw_params(cfg)}
 
 
 def job_params(cfg):
-    """The rule's params (workflow/rules/cave.smk)."""
+    """The rule's params (workflow/rules/cave.smk) but the DEM's (:func:`fake_schedule`)."""
     mine, cave = cfg["mine"], cfg["cave"]
     return {
         "report_months": mine["report_months"],
@@ -36,7 +55,8 @@ def made(tmp_path_factory):
     return run_workflow(default_config(), tmp_path_factory.mktemp("workflow"))
 
 
-def run_forecast(made, tmp_path, caplog, drawn=None):
+def run_forecast(made, tmp_path, caplog, drawn=None, extra_t=0.0):
+    params = job_params(made.cfg) | fake_schedule(made, tmp_path / "schedule.csv", extra_t)
     outputs = {
         name: tmp_path / "forecast" / f"{name}.out" for name in ("drawpoints", "long", "columns", "sag_feed")
     }
@@ -46,7 +66,8 @@ def run_forecast(made, tmp_path, caplog, drawn=None):
             drawn or made.outputs["elements"],
             made.draw_log,
             [made.psd(SAG_FEED_STAGE, w) for w in made.windows],
-            job_params(made.cfg),
+            None,
+            params,
             outputs,
             logging.getLogger("cavefrag.tests"),
         )
@@ -85,3 +106,14 @@ def test_forecast_job_refuses_files_of_different_runs(made, tmp_path, caplog):
     elements.to_csv(other, index=False)
     with pytest.raises(ValueError, match="different runs"):
         run_forecast(made, tmp_path, caplog, drawn=other)
+
+
+def test_forecast_job_refuses_a_draw_off_its_schedule(made, tmp_path, caplog):
+    """Drawn within one element of the plan passes; a plan 30 t above what DP01 drew (an element is
+    8–14 t) is refused, naming drawpoint and period."""
+    _, wide = run_forecast(made, tmp_path, caplog, extra_t=5.0)
+    assert (wide["tonnes_t"] - wide["scheduled_t"]).abs().max() == pytest.approx(5.0)
+    with pytest.raises(
+        ValueError, match=r"DP01 00-06mo: drew .* t, the schedule .* t: more than one element"
+    ):
+        run_forecast(made, tmp_path, caplog, extra_t=30.0)

@@ -34,7 +34,7 @@ def test_every_setting_is_predicted_from_its_files_and_timed_by_its_chain(tmp_pa
     chains = [[tmp_path / f"{rule}{k}.tsv" for k in range(n)] for rule in ("settle", "draw", "histories")]
     for r, files in enumerate(chains):
         for k, path in enumerate(files):
-            path.write_text(f"s\th:m:s\n{10.0 ** r * (k + 1)}\t0:00:01\n")
+            path.write_text(f"s\th:m:s\n{10.0**r * (k + 1)}\t0:00:01\n")
     read = []
 
     class Sector:

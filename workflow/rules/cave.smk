@@ -210,6 +210,7 @@ if DEM_CAVE:
             drawn=f"{RESULTS}/cave/drawn_elements.csv",
             draw_log=f"{HISTORIES_DIR}/draw_log.csv",
             sag_feed=[psd_csv(SAG_FEED_STAGE, w) for w in WINDOWS],
+            bands=DRAWPOINT_BANDS if UNCERTAIN else [],
         output:
             drawpoints=f"{RESULTS}/forecast/drawpoints.csv",
             long=f"{RESULTS}/forecast/drawpoints_long.csv",
@@ -234,6 +235,8 @@ if DEM_CAVE:
         threads: 1
         params:
             report_months=config["mine"]["report_months"],
+            settle=CAVE_SETTLE,
+            draw=CAVE_KEYS.draw,
             rock_density_kg_m3=config["mine"]["rock_density_kg_m3"],
             bulk_porosity=config["mine"]["bulk_porosity"],
             oversize_m=config["cave"]["oversize_m"],

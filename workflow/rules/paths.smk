@@ -97,6 +97,9 @@ SHEAR_OUTPUTS = [
     f"{SHEAR_RESULTS}/attrition_vs_strain.png",
     f"{SHEAR_RESULTS}/stress_study.png",
 ]
+DRAWPOINT_BANDS = (
+    f"{RESULTS}/forecast/drawpoint_bands.csv"  # the uncertainty study's, per drawpoint
+)
 CAVE_OUTPUTS = [
     f"{RESULTS}/charts/section_shear_strain.png",
     f"{RESULTS}/charts/section_octahedral_stress.png",

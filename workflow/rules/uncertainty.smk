@@ -13,6 +13,7 @@ if UNCERTAIN:
                 for stage in [*CAVE_STAGES, *CIRCUIT_STAGES]
             ],
         output:
+            **({"drawpoint_bands": DRAWPOINT_BANDS} if DEM_CAVE else {}),
             bands=f"{UNCERTAINTY_DIR}/bands.csv",
             statistics=f"{UNCERTAINTY_DIR}/statistics.csv",
             sensitivity=f"{UNCERTAINTY_DIR}/sensitivity.csv",

@@ -11,6 +11,7 @@ forecast_job(
     snakemake.input.drawn,
     snakemake.input.draw_log,
     snakemake.input.sag_feed,
+    snakemake.input.bands or None,
     params,
     snakemake.output,
     log,

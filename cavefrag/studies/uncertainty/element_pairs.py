@@ -32,6 +32,7 @@ class DrawnElements:
     masses_kg: NDArray[np.float64]
     window: NDArray[np.int64]
     window_labels: tuple[str, ...]
+    drawpoint: NDArray[np.int64] | None = None  # each element's drawpoint (None: the nominal path)
 
     @classmethod
     def nominal(cls, loading: ElementLoading, window_labels: Sequence[str]) -> DrawnElements:

@@ -90,6 +90,7 @@ class UncertaintyStudy:
                 sector.drawn["mass_kg"].to_numpy(float),
                 sector.drawn["window"].to_numpy(),
                 tuple(w.label for w in sector.windows),
+                sector.drawn["drawpoint"].to_numpy(np.int64),
             )
         else:
             elements = DrawnElements.nominal(nominal_loading(config["cave"]), window_labels)
