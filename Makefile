@@ -14,11 +14,15 @@ REPORT ?= results/report.html
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 APT_PACKAGES := liggghts openmpi-bin python3-venv python3-pip
 
-.PHONY: run test test-fast lint report system setup clean
+.PHONY: run schedule test test-fast lint report system setup clean
 
 run: setup
 	$(BIN)/python -m cavefrag.validate $(CONFIG)
 	$(BIN)/snakemake --cores $(CORES) --configfile $(CONFIG)
+
+# The 36-month example drawn by a production schedule (docs/schedule.md §4), with its own wall time.
+schedule: setup
+	$(MAKE) run CONFIG=config/mines/scheduled_panel.yaml
 
 test: setup
 	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) --dist loadfile

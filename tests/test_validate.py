@@ -19,7 +19,8 @@ def validate(*paths: str | Path) -> subprocess.CompletedProcess:
 @pytest.mark.slow
 def test_shipped_configs_pass():
     for files in (["config/config.yaml"], ["config/ci.yaml"], ["config/config.yaml", "config/ci.yaml"],
-                  ["config/mines/deep_strong.yaml"], ["config/mines/shallow_weak.yaml"]):  # fmt: skip
+                  ["config/mines/deep_strong.yaml"], ["config/mines/shallow_weak.yaml"],
+                  ["config/mines/scheduled_panel.yaml"]):  # fmt: skip
         done = validate(*files)
         assert done.returncode == 0 and done.stdout.startswith("config ok: mine"), done.stderr
 

@@ -5,7 +5,8 @@ PSD as a sub-grid property and the DEM only gives it a path, stresses and strain
 linear springs (``hooke/stiffness``, K_n and K_t in N/m) with rolling friction standing in for
 angular fragments. DEM time is accelerated: every ``event_steps`` steps each drawpoint that is not
 ahead of the sector's clock draws the elements in its extraction zone, and *mass drawn is the clock*
-(months = mass drawn at a drawpoint / its draw rate). Caved rock enters at the top of the column as
+(months = the schedule's inverse of the mass drawn at a drawpoint, :mod:`cavefrag.cave.schedule`;
+mass / rate at a constant rate). Caved rock enters at the top of the column as
 it draws down (``fix insert/pack`` topping up a layer under the column top).
 """
 
