@@ -116,9 +116,10 @@ def uncertainty(
     deterministic = np.array([psd.passing(read_psd_csv(path)[1]) for path in deterministic_csvs])
     deterministic = deterministic.reshape(len(windows), -1, deterministic.shape[-1])
     write_dataframe_csv(outputs["bands"], band_table(study.model.grid, result))
-    if "drawpoint_bands" in outputs:  # the DEM cave: the forecast's bands per drawpoint and period
+    bands_csv = outputs.get("drawpoint_bands")  # the DEM cave: the forecast's bands per drawpoint
+    if bands_csv:
         bands = drawpoint_bands(study.model, samples, cfg["cave"]["oversize_m"], section["element_bins"])
-        write_dataframe_csv(outputs["drawpoint_bands"], bands)
+        write_dataframe_csv(bands_csv, bands)
     statistics = statistics_table(result, samples.band_rows)
     write_dataframe_csv(outputs["statistics"], statistics)
     write_dataframe_csv(outputs["sensitivity"], sensitivity)

@@ -10,6 +10,7 @@ from types import SimpleNamespace
 
 import pandas as pd
 import pytest
+from snakemake.iocontainers import Namedlist
 
 from cavefrag.comminution.psd_table import read_psd_csv
 from cavefrag.core.files import file_record
@@ -36,11 +37,12 @@ def dem_mine(tmp_path_factory):
     return run_workflow(default_config(), tmp_path_factory.mktemp("dem"))
 
 
-def run_uncertainty(made, folder, **sources):
+def run_uncertainty(made, folder, tables=TABLES, **sources):
+    """The job with its outputs as Snakemake hands them over (a Namedlist: ``in`` looks at the paths)."""
     cfg = model_config(SimpleNamespace(**model_params(made.cfg)))
     cfg["uncertainty"] = {**cfg["uncertainty"], "samples": 16}
     stages = [*CAVE_STAGES, *made.circuit]
-    outputs = {name: folder / f"{name}.out" for name in TABLES}
+    outputs = Namedlist(fromdict={name: folder / f"{name}.out" for name in tables})
     run = jobs.uncertainty(
         cfg, made.windows, made.stage_csvs(stages), stages, "Test mine", outputs, LOG, **sources
     )
@@ -54,6 +56,7 @@ def test_uncertainty_tables_and_its_model_at_the_config_against_the_workflow(dem
         run, outputs = run_uncertainty(
             dem_mine,
             tmp_path,
+            (*TABLES, "drawpoint_bands"),
             histories=dem_mine.histories,
             draw_log=dem_mine.draw_log,
             backanalysis_json=backanalysis,
@@ -68,6 +71,8 @@ def test_uncertainty_tables_and_its_model_at_the_config_against_the_workflow(dem
     assert list(statistics.window.unique()) == dem_mine.windows
     assert pd.read_csv(outputs["sensitivity"]).equals(run.sensitivity)
     assert len(pd.read_csv(outputs["bands"])) > 0
+    bands = pd.read_csv(outputs["drawpoint_bands"])  # both drawpoints of the fake draw, every window
+    assert len(bands) == 2 * len(dem_mine.windows) and (bands["p80_m_p05"] < bands["p80_m_p95"]).all()
     for stage, statistic in SENSITIVITY_OUTPUTS:
         assert f"{stage} {statistic} dominated by" in caplog.text
     assert "uncertainty done in" in caplog.text and summary["headline"] in caplog.text
