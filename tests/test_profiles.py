@@ -323,4 +323,3 @@ def test_the_fine_cluster_config_is_estimated_and_plans_its_dem_jobs_on_64_ranks
     assert {j["rule"] for j in cave} == {"cave_settle", "cave_draw", "cave_imz"}
     for job in cave:
         assert (job["resources"].get("tasks"), job["resources"].get("mpi")) == ("64", "srun"), job
-

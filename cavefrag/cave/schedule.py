@@ -138,8 +138,29 @@ def _check_overlaps(path: Path, rows: Sequence[ScheduleRow]) -> None:
 
 def schedule_boundaries(rows: Sequence[ScheduleRow]) -> list[float]:
     """The months that start or end a period of any drawpoint, after month 0: the default reporting
-    windows (``mine.report_months``) of a schedule."""
-    return sorted({m for r in rows for m in (r.start_month, r.end_month) if m > 0.0})
+    windows (``mine.report_months``) of a schedule. A window in which no drawpoint draws (a shutdown)
+    joins the next one (the last joins the one before): every window has ore to report."""
+    ends = sorted({m for r in rows for m in (r.start_month, r.end_month) if m > 0.0})
+    drawing = [r for r in rows if r.tonnes > 0.0]
+    kept: list[float] = []
+    for end in ends:
+        start = kept[-1] if kept else 0.0
+        if any(r.start_month < end and r.end_month > start for r in drawing):
+            kept.append(end)
+    if not kept:
+        return ends  # nothing draws: refused later, naming the schedule
+    kept[-1] = ends[-1]  # an idle tail joins the last window that draws
+    return kept
+
+
+def empty_window(rows: Sequence[ScheduleRow], report_months: Sequence[float]) -> tuple[float, float] | None:
+    """The first reporting window (months) in which no drawpoint of the schedule draws, or None."""
+    drawing = [r for r in rows if r.tonnes > 0.0]
+    starts = [0.0, *report_months[:-1]]
+    for start, end in zip(starts, report_months, strict=True):
+        if not any(r.start_month < end and r.end_month > start for r in drawing):
+            return float(start), float(end)
+    return None
 
 
 @dataclass(frozen=True)

@@ -22,7 +22,7 @@ import numpy as np
 
 from cavefrag.cave.geometry import SectorGeometry
 from cavefrag.cave.packing import mean_element_volume_m3
-from cavefrag.cave.schedule import DrawSchedule, ScheduleError, ScheduleRow, plans_from_rows
+from cavefrag.cave.schedule import DrawSchedule, ScheduleError, ScheduleRow, empty_window, plans_from_rows
 from cavefrag.comminution.energy import bulk_density
 from cavefrag.liggghts.timestep import (
     check_timestep,
@@ -290,8 +290,8 @@ def draw_schedule(
 ) -> DrawSchedule:
     """The sector's plans: the rows of ``cave.draw.schedule_csv`` when given, else every drawpoint at
     ``mine.draw_rate_t_per_day`` × its ``cave.draw.rate_factors``; both after a warm-up of
-    ``cave.draw.warm_up_columns`` column masses (``column_kg`` per drawpoint column, the sector's
-    footprint) at the mean rates."""
+    ``cave.draw.warm_up_columns`` column masses (``column_kg``: the sector's footprint × column height
+    at the bulk density) at the mean rates."""
     warm_up_kg = float(draw["warm_up_columns"]) * column_kg
     source = draw.get("schedule_csv")
     if source:
@@ -300,6 +300,14 @@ def draw_schedule(
                 source, None, "cave.draw.rate_factors is given too: a schedule sets every rate"
             )
         schedule = plans_from_rows(rows, n_drawpoints, warm_up_kg, source)
+        empty = empty_window(rows, mine["report_months"])
+        if empty is not None:
+            raise ScheduleError(
+                source,
+                None,
+                f"no drawpoint draws in the reporting window of months {empty[0]:g}–{empty[1]:g} "
+                f"(mine.report_months): a window needs ore; join it to the next one",
+            )
         last = float(max(mine["report_months"]))
         if last > schedule.end_month - schedule.warm_up_months:
             raise ScheduleError(

@@ -13,6 +13,7 @@ from cavefrag.cave.schedule import (
     DrawSchedule,
     ScheduleRow,
     drawpoint_name,
+    empty_window,
     plans_from_rows,
     schedule_boundaries,
 )
@@ -48,6 +49,21 @@ def test_the_plan_draws_each_period_its_tonnes_and_nothing_while_idle():
     np.testing.assert_allclose(dp2.kg_at([0, 3, 18]), [0.0, 0.0, 90e3])
     assert schedule.sector().total_kg == pytest.approx(180e3, rel=1e-15)
     assert schedule_boundaries(ROWS) == [3.0, 6.0, 12.0, 18.0]
+
+
+def test_a_shutdown_joins_the_next_reporting_window():
+    """No drawpoint draws in months 6–8 (and DP02's 0 t row does not count): 0–6, 6–12, then 12–20
+    (the idle tail joins the last window)."""
+    rows = [
+        ScheduleRow(0, 0.0, 6.0, 60.0, 2),
+        ScheduleRow(1, 6.0, 8.0, 0.0, 3),
+        ScheduleRow(0, 8.0, 12.0, 30.0, 4),
+        ScheduleRow(1, 12.0, 18.0, 30.0, 5),
+        ScheduleRow(1, 18.0, 20.0, 0.0, 6),
+    ]
+    assert schedule_boundaries(rows) == [6.0, 12.0, 20.0]
+    assert empty_window(rows, [6.0, 12.0, 20.0]) is None
+    assert empty_window(rows, [6.0, 8.0, 12.0]) == (6.0, 8.0)
 
 
 def test_the_clock_is_the_last_month_with_that_mass_so_an_idle_period_is_jumped():

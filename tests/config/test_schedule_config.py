@@ -42,6 +42,11 @@ BAD_SCHEDULES = {
     "no tonnes column": ([("DP01", 0.0, 12.0)], HEADER[:3], r"row 1: the header has no column tonnes"),
     "no rows": ([], HEADER, r"no rows below the header"),
     "draws nothing": ([("DP01", 0.0, 12.0, 0.0)], HEADER, r"every row has 0 tonnes"),
+    "a window without ore": (
+        [("DP01", 0.0, 6.0, 5000.0), ("DP01", 9.0, 12.0, 5000.0)],
+        HEADER,
+        r"no drawpoint draws in the reporting window of months 6–9",
+    ),
     "shorter than the windows": (
         [("DP01", 0.0, 9.0, 5000.0)],
         HEADER,
@@ -68,7 +73,8 @@ def scheduled(tmp_path: Path, rows, header=HEADER, **mine) -> dict:
 @pytest.mark.parametrize("case", sorted(BAD_SCHEDULES))
 def test_a_bad_schedule_is_refused_with_key_file_row_and_value(tmp_path: Path, case: str) -> None:
     rows, header, expected = BAD_SCHEDULES[case]
-    months = {"report_months": [6, 12]} if case == "shorter than the windows" else {}
+    months = {"shorter than the windows": [6, 12], "a window without ore": [6, 9, 12]}
+    months = {"report_months": months[case]} if case in months else {}
     with pytest.raises(ConfigError) as info:
         validate_config(scheduled(tmp_path, rows, header, **months))
     message = str(info.value)
@@ -92,7 +98,7 @@ def test_a_schedule_and_rate_factors_together_are_refused(tmp_path: Path) -> Non
 
 
 def test_reporting_windows_default_to_the_schedules_periods_unless_given(tmp_path: Path) -> None:
-    assert validate_config(scheduled(tmp_path, GOOD))["mine"]["report_months"] == [6.0, 9.0, 12.0]
+    assert validate_config(scheduled(tmp_path, GOOD))["mine"]["report_months"] == [6.0, 12.0]  # 6–9 idle
     assert validate_config(scheduled(tmp_path, GOOD, report_months=[12]))["mine"]["report_months"] == [12]
     assert validate_config(base_config())["mine"]["report_months"] == [6, 12]  # no schedule: the default
 

@@ -45,8 +45,6 @@ ORE_T_FAMILY = {
 }
 
 
-
-
 def test_study_plan_has_every_xi_of_study_1_and_every_stress_of_study_2():
     assert jobs.study_plan(STUDIES) == [
         ("xi", 0.001, 24800.0),
