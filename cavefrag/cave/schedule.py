@@ -81,11 +81,10 @@ def read_schedule_csv(path: str | Path) -> tuple[ScheduleRow, ...]:
             path, 1, f"the header has no column {', '.join(missing)} (it has: {', '.join(header)})"
         )
     rows = []
-    for number, raw in enumerate(reader, start=2):
+    for raw in reader:  # the reader skips blank lines; line_num is the row's line in the file
         cells = {k.strip(): (v or "").strip() for k, v in raw.items() if k is not None}
-        if not any(cells.values()):
-            continue  # a blank line
-        rows.append(_parse_row(path, number, cells))
+        if any(cells.values()):  # not a row of empty cells (",,,")
+            rows.append(_parse_row(path, reader.line_num, cells))
     if not rows:
         raise ScheduleError(path, None, "no rows below the header")
     _check_overlaps(path, rows)

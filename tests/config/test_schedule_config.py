@@ -29,6 +29,11 @@ BAD_SCHEDULES = {
         HEADER,
         r"row 4: DP01 months 4–8 overlap months 0–6 of row 2",
     ),
+    "row numbers count blank lines": (
+        [("DP01", 0.0, 6.0, 5.0), ("",), (",,,",), ("DP01", 6.0, 12.0, "x")],  # a blank line, empty cells
+        HEADER,
+        r"row 5: tonnes = 'x': not a number",
+    ),
     "negative tonnes": ([("DP01", 0.0, 12.0, -5.0)], HEADER, r"row 2: tonnes = '-5\.0': negative"),
     "NaN tonnes": ([("DP01", 0.0, 12.0, "nan")], HEADER, r"row 2: tonnes = 'nan': not a finite number"),
     "tonnes not a number": ([("DP01", 0.0, 12.0, "lots")], HEADER, r"row 2: tonnes = 'lots': not a number"),
