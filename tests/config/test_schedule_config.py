@@ -10,6 +10,7 @@ from pathlib import Path
 
 import pytest
 
+from cavefrag.cave import memory
 from cavefrag.cave.keys import CaveDemKeys
 from cavefrag.config import ConfigError, validate_config
 from tests.cave.schedules import write_schedule
@@ -61,7 +62,7 @@ BAD_SCHEDULES = {
         [("DP01", 0.0, 6.0, 5.0e4), ("DP01", 6.0, 12.0, 5.0e9)],
         HEADER,
         r"row 3: period_end_month = 12: by then the sector has drawn 5e\+09 t .* more than the .* t whose "
-        r"elements the DEM run can follow in 80 ?% of this machine's",
+        r"elements the DEM run can follow in 80 ?% of this machine's 16 GiB",
     ),
 }
 
@@ -76,8 +77,11 @@ def scheduled(tmp_path: Path, rows, header=HEADER, **mine) -> dict:
 
 
 @pytest.mark.parametrize("case", sorted(BAD_SCHEDULES))
-def test_a_bad_schedule_is_refused_with_key_file_row_and_value(tmp_path: Path, case: str) -> None:
+def test_a_bad_schedule_is_refused_with_key_file_row_and_value(
+    tmp_path: Path, case: str, monkeypatch
+) -> None:
     rows, header, expected = BAD_SCHEDULES[case]
+    monkeypatch.setattr(memory, "machine_memory_bytes", lambda: 16 * 2**30)  # any CI machine: 16 GiB
     months = {"shorter than the windows": [6, 12], "a window without ore": [6, 9, 12]}
     months = {"report_months": months[case]} if case in months else {}
     with pytest.raises(ConfigError) as info:
