@@ -18,6 +18,7 @@ from cavefrag.cave.cost import estimate_dem_cost
 from cavefrag.cave.isolated_draw import isolated_draw_params
 from cavefrag.cave.keys import draw_params, settle_params
 from cavefrag.cave.memory import estimate_memory
+from cavefrag.cave.schedule import KG_PER_T, ScheduleRow
 from cavefrag.cave.setup import CaveSetup
 from cavefrag.comminution.checks import size_class_count
 from cavefrag.config import ConfigError, load_config
@@ -40,7 +41,28 @@ def cave_cost_lines(cfg: Mapping[str, Any]) -> list[str]:
         f"  time {estimate_dem_cost(setup, ranks).describe()}",
         f"  isolated-draw calibration {estimate_dem_cost(calibration, ranks).describe()}",
         "  (times at 1.0e6 atom-steps/s per rank: within about a factor 2 on this project's runs)",
+        *schedule_lines(cfg, setup),
     ]
+
+
+def schedule_lines(cfg: Mapping[str, Any], setup: CaveSetup) -> list[str]:
+    """The schedule's size and a warning for periods smaller than one extraction (empty without one)."""
+    rows = draw_params(cfg).get("schedule", {}).get("rows", [])
+    if not rows:
+        return []
+    quantum_t = setup.extraction_zone_kg / KG_PER_T
+    small = [ScheduleRow(*r) for r in rows if 0.0 < ScheduleRow(*r).tonnes < quantum_t]
+    lines = [
+        f"  schedule {setup.schedule.source}: {len(rows)} periods of {setup.geometry.n_drawpoints} "
+        f"drawpoint(s); an extraction draws about {quantum_t:.3g} t at a drawpoint"
+    ]
+    if small:
+        lines.append(
+            f"  warning: {len(small)} period(s) plan less than one extraction (e.g. row {small[0].row}, "
+            f"{small[0].tonnes:g} t): their tonnes are kept within one element, but their ore comes "
+            "in one extraction that may fall outside the period"
+        )
+    return lines
 
 
 def main(argv: list[str] | None = None) -> int:

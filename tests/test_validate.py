@@ -8,6 +8,10 @@ from pathlib import Path
 
 import pytest
 
+from cavefrag.config import load_config, validate_config
+from cavefrag.validate import cave_cost_lines
+from tests.cave.schedules import write_schedule
+
 REPO = Path(__file__).resolve().parents[1]
 
 
@@ -43,3 +47,15 @@ def test_overlay_without_its_base_is_not_a_mine(tmp_path):
     done = validate(overlay)
     assert done.returncode == 1
     assert "config error: config key '<top level>': 'primary_psd' is a required property" in done.stderr
+
+
+def test_the_validator_warns_of_periods_smaller_than_one_extraction(tmp_path):
+    """DP01's 300 t month is less than the ≈ 850 t an extraction of the default sector draws."""
+    plan = write_schedule(tmp_path / "plan.csv", [("DP01", 0.0, 11.0, 50000.0), ("DP01", 11.0, 12.0, 300.0)])
+    cfg = load_config(REPO / "config" / "config.yaml")
+    cfg["cave"]["draw"]["schedule_csv"] = str(plan)
+    lines = cave_cost_lines(validate_config(cfg))
+    assert lines[-2].startswith(f"  schedule {plan}: 2 periods of 1 drawpoint(s); an extraction draws about")
+    assert lines[-1].startswith("  warning: 1 period(s) plan less than one extraction (e.g. row 3, 300 t)")
+    cfg["cave"]["draw"]["schedule_csv"] = None
+    assert not any("schedule" in line for line in cave_cost_lines(validate_config(cfg)))

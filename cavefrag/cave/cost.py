@@ -64,7 +64,6 @@ def estimate_dem_cost(setup: CaveSetup, ranks: int) -> DemCost:
     """The atom-steps of ``setup``'s settle and draw (module doc) on ``ranks`` ranks."""
     if ranks < 1:
         raise ValueError(f"ranks must be ≥ 1, got {ranks!r}")
-    g = setup.geometry
-    event_kg = g.n_drawpoints * g.opening_m**2 * setup.extraction_height_m * setup.bulk_density_kg_m3
+    event_kg = setup.geometry.n_drawpoints * setup.extraction_zone_kg
     events = EVENTS_PER_ESTIMATE * setup.drawn_kg / event_kg
     return DemCost(setup.expected_elements(), setup.settle_steps, int(events * setup.event_steps), ranks)

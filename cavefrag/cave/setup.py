@@ -239,6 +239,13 @@ class CaveSetup:
         return self.schedule.kg_at(self.draw_months)
 
     @property
+    def extraction_zone_kg(self) -> float:
+        """Bulk mass of one drawpoint's extraction zone (the opening's square up to
+        ``extraction_height_m``): about what one extraction draws, the DEM's draw quantum."""
+        g = self.geometry
+        return g.opening_m**2 * self.extraction_height_m * self.bulk_density_kg_m3
+
+    @property
     def settle_steps(self) -> int:
         return math.ceil(self.settle_s / self.timestep_s)
 
