@@ -18,7 +18,7 @@ from cavefrag.cave.cost import estimate_dem_cost
 from cavefrag.cave.isolated_draw import isolated_draw_params
 from cavefrag.cave.keys import draw_params, settle_params
 from cavefrag.cave.memory import estimate_memory
-from cavefrag.cave.schedule import KG_PER_T, ScheduleRow
+from cavefrag.cave.schedule_csv import KG_PER_T, ScheduleRow, params_rows
 from cavefrag.cave.setup import CaveSetup
 from cavefrag.comminution.checks import size_class_count
 from cavefrag.config import ConfigError, load_config
@@ -30,7 +30,8 @@ def cave_cost_lines(cfg: Mapping[str, Any]) -> list[str]:
         return []
 
     ranks = int(cfg["cave"]["dem"]["ranks"])
-    setup = CaveSetup.from_config(settle_params(cfg), draw_params(cfg))
+    draw = draw_params(cfg)
+    setup = CaveSetup.from_config(settle_params(cfg), draw)
     iso = isolated_draw_params(cfg)
     calibration = CaveSetup.from_config(iso["settle"], iso["draw"])
     memory = estimate_memory(setup, size_class_count(cfg["size_classes"]), ranks)
@@ -41,17 +42,16 @@ def cave_cost_lines(cfg: Mapping[str, Any]) -> list[str]:
         f"  time {estimate_dem_cost(setup, ranks).describe()}",
         f"  isolated-draw calibration {estimate_dem_cost(calibration, ranks).describe()}",
         "  (times at 1.0e6 atom-steps/s per rank: within about a factor 2 on this project's runs)",
-        *schedule_lines(cfg, setup),
+        *schedule_lines(params_rows(draw), setup),
     ]
 
 
-def schedule_lines(cfg: Mapping[str, Any], setup: CaveSetup) -> list[str]:
+def schedule_lines(rows: list[ScheduleRow], setup: CaveSetup) -> list[str]:
     """The schedule's size and a warning for periods smaller than one extraction (empty without one)."""
-    rows = draw_params(cfg).get("schedule", {}).get("rows", [])
     if not rows:
         return []
     quantum_t = setup.extraction_zone_kg / KG_PER_T
-    small = [ScheduleRow(*r) for r in rows if 0.0 < ScheduleRow(*r).tonnes < quantum_t]
+    small = [r for r in rows if 0.0 < r.tonnes < quantum_t]
     lines = [
         f"  schedule {setup.schedule.source}: {len(rows)} periods of {setup.geometry.n_drawpoints} "
         f"drawpoint(s); an extraction draws about {quantum_t:.3g} t at a drawpoint"

@@ -10,7 +10,8 @@ from typing import Any
 
 from cavefrag.cave import memory
 from cavefrag.cave.keys import draw_params, settle_params
-from cavefrag.cave.schedule import KG_PER_T, ScheduleError, ScheduleRow, first_row_beyond
+from cavefrag.cave.schedule import first_row_beyond
+from cavefrag.cave.schedule_csv import KG_PER_T, ScheduleError, ScheduleRow, params_rows
 from cavefrag.cave.setup import CaveSetup
 from cavefrag.comminution.checks import size_class_count
 from cavefrag.comminution.compression import void_ratio_from_porosity
@@ -61,8 +62,9 @@ def check_air_gap_table(cave: Mapping[str, Any]) -> None:
 def check_cave_sector(config: Mapping[str, Any]) -> None:
     """The DEM sector can be built (timestep, drawpoint rates and opening: ``CaveSetup.from_config``)
     and its run fits in this machine's memory (:mod:`cavefrag.cave.memory`; counted, not allocated)."""
+    draw = draw_params(config)  # reads the schedule file once
     try:
-        setup = CaveSetup.from_config(settle_params(config), draw_params(config))
+        setup = CaveSetup.from_config(settle_params(config), draw)
     except ValueError as exc:
         if not str(exc).startswith("timestep "):
             raise
@@ -73,7 +75,7 @@ def check_cave_sector(config: Mapping[str, Any]) -> None:
         setup, size_class_count(config["size_classes"]), int(config["cave"]["dem"].get("ranks", 1))
     )
     machine = memory.machine_memory_bytes()
-    rows = [ScheduleRow(*row) for row in draw_params(config).get("schedule", {}).get("rows", [])]
+    rows = params_rows(draw)
     if rows and estimate.total_bytes > memory.MEMORY_FRACTION * machine:
         check_schedule_capacity(setup, rows, estimate, machine)
     memory.check_memory(estimate, machine, setup.element_radius_m, config["size_classes"]["bottom_m"])

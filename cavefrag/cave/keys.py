@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from cavefrag.cave.kinematics import SHEAR_STRAIN_MEASURE
-from cavefrag.cave.schedule import read_schedule_csv
+from cavefrag.cave.schedule_csv import read_schedule_csv
 from cavefrag.core.hashing import config_hash
 from cavefrag.core.resources import TEMPLATE_DIR, repository_file
 
@@ -67,7 +67,7 @@ DECK_SOURCES = (
     TEMPLATE_DIR / "cave_sector.in",
     Path(__file__).with_name("packing.py"),
     Path(__file__).with_name("deck.py"),
-    Path(__file__).with_name("schedule.py"),
+    Path(__file__).with_name("schedule.py"),  # the plans whose segments the deck's clocks are
     Path(__file__).with_name("geometry.py"),
     Path(__file__).with_name("energy_dumps.py"),
 )

@@ -9,157 +9,24 @@ rate is a plan of one segment, the default (``mine.draw_rate_t_per_day`` × ``ca
 
 DEM months start with the warm-up (``cave.draw.warm_up_columns``: each drawpoint at its mean scheduled
 rate) and the mine's month 0 follows it. A schedule is the CSV of ``cave.draw.schedule_csv``
-(:data:`SCHEDULE_COLUMNS`, one row per drawpoint and period, tonnes in t: converted to kg here).
+(:mod:`cavefrag.cave.schedule_csv`, one row per drawpoint and period, tonnes in t: converted to kg here).
 """
 
 from __future__ import annotations
 
-import csv
 import itertools
 import math
-import re
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from pathlib import Path
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from cavefrag.core.errors import key_value
+from cavefrag.cave.schedule_csv import KG_PER_T, ScheduleError, ScheduleRow, drawpoint_name, empty_window
 
-SCHEDULE_KEY = "cave.draw.schedule_csv"
-SCHEDULE_COLUMNS = ("drawpoint", "period_start_month", "period_end_month", "tonnes")
-"""Columns of a schedule CSV (other columns of a planning system's export are ignored)."""
-KG_PER_T = 1000.0
-_NAME = re.compile(r"DP(\d+)")
-
-
-def drawpoint_name(k: int) -> str:
-    """The name of the sector's drawpoint ``k`` (0-based, row-major k = j·drawpoints_x + i,
-    :mod:`cavefrag.cave.geometry`): ``DP01`` for k = 0, two digits at least."""
-    if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or k < 0:
-        raise ValueError(f"a drawpoint index is an integer ≥ 0, got {k!r}")
-    return f"DP{int(k) + 1:02d}"
-
-
-@dataclass(frozen=True)
-class ScheduleRow:
-    """One row of a schedule CSV: ``row`` is its row number as a spreadsheet shows it (header = 1)."""
-
-    drawpoint: int
-    start_month: float
-    end_month: float
-    tonnes: float
-    row: int
-
-
-class ScheduleError(ValueError):
-    """A schedule refused: the message names the config key, the file, the row and the value."""
-
-    def __init__(self, path: str | Path, row: int | None, problem: str) -> None:
-        where = f": row {row}" if row is not None else ""
-        super().__init__(f"{key_value(SCHEDULE_KEY, str(path))}{where}: {problem}")
-
-
-def read_schedule_csv(path: str | Path) -> tuple[ScheduleRow, ...]:
-    """The rows of a schedule CSV, checked on their own (names, numbers, periods that do not overlap);
-    :func:`plans_from_rows` checks them against the sector. :class:`ScheduleError` on the first problem."""
-    path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8-sig")  # a spreadsheet's export may start with a BOM
-    except FileNotFoundError:
-        raise ScheduleError(
-            path, None, f"no such file (relative to the working directory {Path.cwd()})"
-        ) from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ScheduleError(path, None, f"not a readable UTF-8 text file ({exc})") from None
-    reader = csv.DictReader(text.splitlines())
-    header = [name.strip() for name in reader.fieldnames or []]
-    missing = [c for c in SCHEDULE_COLUMNS if c not in header]
-    if missing:
-        raise ScheduleError(
-            path, 1, f"the header has no column {', '.join(missing)} (it has: {', '.join(header)})"
-        )
-    rows = []
-    for raw in reader:  # the reader skips blank lines; line_num is the row's line in the file
-        cells = {k.strip(): (v or "").strip() for k, v in raw.items() if k is not None}
-        if any(cells.values()):  # not a row of empty cells (",,,")
-            rows.append(_parse_row(path, reader.line_num, cells))
-    if not rows:
-        raise ScheduleError(path, None, "no rows below the header")
-    _check_overlaps(path, rows)
-    return tuple(rows)
-
-
-def _parse_row(path: Path, number: int, cells: dict[str, str]) -> ScheduleRow:
-    name = cells["drawpoint"]
-    match = _NAME.fullmatch(name)
-    if match is None or int(match.group(1)) < 1:
-        raise ScheduleError(
-            path, number, f"drawpoint = {name!r}: not a drawpoint name (DP01, DP02, … in the sector's order)"
-        )
-    values = {}
-    for column in SCHEDULE_COLUMNS[1:]:
-        try:
-            value = float(cells[column])
-        except ValueError:
-            raise ScheduleError(path, number, f"{column} = {cells[column]!r}: not a number") from None
-        if not math.isfinite(value):
-            raise ScheduleError(path, number, f"{column} = {cells[column]!r}: not a finite number")
-        if value < 0.0:
-            raise ScheduleError(path, number, f"{column} = {cells[column]!r}: negative")
-        values[column] = value
-    start, end = values["period_start_month"], values["period_end_month"]
-    if end <= start:
-        raise ScheduleError(
-            path,
-            number,
-            f"period_end_month = {cells['period_end_month']!r}: not after period_start_month = {start:g}",
-        )
-    return ScheduleRow(int(match.group(1)) - 1, start, end, values["tonnes"], number)
-
-
-def _check_overlaps(path: Path, rows: Sequence[ScheduleRow]) -> None:
-    by_drawpoint: dict[int, list[ScheduleRow]] = {}
-    for row in rows:
-        by_drawpoint.setdefault(row.drawpoint, []).append(row)
-    for k, own in by_drawpoint.items():
-        own = sorted(own, key=lambda r: (r.start_month, r.row))
-        for before, after in itertools.pairwise(own):
-            if after.start_month < before.end_month:
-                raise ScheduleError(
-                    path,
-                    max(before.row, after.row),
-                    f"{drawpoint_name(k)} months {after.start_month:g}–{after.end_month:g} overlap months "
-                    f"{before.start_month:g}–{before.end_month:g} of row {min(before.row, after.row)}",
-                )
-
-
-def schedule_boundaries(rows: Sequence[ScheduleRow]) -> list[float]:
-    """The months that start or end a period of any drawpoint, after month 0: the default reporting
-    windows (``mine.report_months``) of a schedule. A window in which no drawpoint draws (a shutdown)
-    joins the next one (the last joins the one before): every window has ore to report."""
-    ends = sorted({m for r in rows for m in (r.start_month, r.end_month) if m > 0.0})
-    drawing = [r for r in rows if r.tonnes > 0.0]
-    kept: list[float] = []
-    for end in ends:
-        start = kept[-1] if kept else 0.0
-        if any(r.start_month < end and r.end_month > start for r in drawing):
-            kept.append(end)
-    if not kept:
-        return ends  # nothing draws: refused later, naming the schedule
-    kept[-1] = ends[-1]  # an idle tail joins the last window that draws
-    return kept
-
-
-def empty_window(rows: Sequence[ScheduleRow], report_months: Sequence[float]) -> tuple[float, float] | None:
-    """The first reporting window (months) in which no drawpoint of the schedule draws, or None."""
-    drawing = [r for r in rows if r.tonnes > 0.0]
-    starts = [0.0, *report_months[:-1]]
-    for start, end in zip(starts, report_months, strict=True):
-        if not any(r.start_month < end and r.end_month > start for r in drawing):
-            return float(start), float(end)
-    return None
+DAYS_PER_MONTH = 365.25 / 12.0
+"""A month of draw is a twelfth of a Julian year (30.44 days)."""
 
 
 @dataclass(frozen=True)
@@ -322,6 +189,55 @@ def _merged(segments: Sequence[tuple[float, float, float]]) -> tuple[tuple[float
             months.append(b)
             rates.append(rate)
     return tuple(months), tuple(rates)
+
+
+def draw_schedule(
+    n_drawpoints: int,
+    column_kg: float,
+    mine: Mapping[str, Any],
+    draw: Mapping[str, Any],
+    rows: list[ScheduleRow],
+) -> DrawSchedule:
+    """The sector's plans: the rows of ``cave.draw.schedule_csv`` when given, else every drawpoint at
+    ``mine.draw_rate_t_per_day`` × its ``cave.draw.rate_factors``; both after a warm-up of
+    ``cave.draw.warm_up_columns`` column masses (``column_kg``: the sector's footprint × column height
+    at the bulk density) at the mean rates."""
+    warm_up_kg = float(draw["warm_up_columns"]) * column_kg
+    source = draw.get("schedule_csv")
+    if source:
+        if draw["rate_factors"] is not None:
+            raise ScheduleError(
+                source, None, "cave.draw.rate_factors is given too: a schedule sets every rate"
+            )
+        schedule = plans_from_rows(rows, n_drawpoints, warm_up_kg, source)
+        empty = empty_window(rows, mine["report_months"])
+        if empty is not None:
+            raise ScheduleError(
+                source,
+                None,
+                f"no drawpoint draws in the reporting window of months {empty[0]:g}–{empty[1]:g} "
+                f"(mine.report_months): a window needs ore; join it to the next one",
+            )
+        last = float(max(mine["report_months"]))
+        if last > schedule.end_month - schedule.warm_up_months:
+            raise ScheduleError(
+                source,
+                None,
+                f"its last period ends at month {schedule.end_month - schedule.warm_up_months:g}, before "
+                f"mine.report_months' last window ends (month {last:g})",
+            )
+        return schedule
+    factors = draw["rate_factors"] or [1.0] * n_drawpoints
+    if len(factors) != n_drawpoints:
+        raise ValueError(
+            f"config key 'cave.draw.rate_factors' = {list(factors)!r}: {len(factors)} values but the "
+            f"sector has {n_drawpoints} drawpoints"
+        )
+    rate = mine["draw_rate_t_per_day"] * 1000.0 * DAYS_PER_MONTH
+    warm_up = warm_up_kg / (rate * sum(factors))
+    return DrawSchedule.constant(
+        [float(rate * f) for f in factors], warm_up + float(max(mine["report_months"])), warm_up
+    )
 
 
 def first_row_beyond(

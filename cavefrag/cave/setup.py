@@ -22,7 +22,8 @@ import numpy as np
 
 from cavefrag.cave.geometry import SectorGeometry
 from cavefrag.cave.packing import mean_element_volume_m3
-from cavefrag.cave.schedule import DrawSchedule, ScheduleError, ScheduleRow, empty_window, plans_from_rows
+from cavefrag.cave.schedule import DrawSchedule, draw_schedule
+from cavefrag.cave.schedule_csv import params_rows
 from cavefrag.comminution.energy import bulk_density
 from cavefrag.liggghts.timestep import (
     check_timestep,
@@ -42,8 +43,6 @@ of wall time) before it failed (speed_accuracy study, event_steps = 200)."""
 MIN_OPENING_DIAMETERS = 3.0
 """The DEM opening is at least this many largest-element diameters: material elements arch over a
 narrower opening and the draw stops (a 4.5 m opening is 1.3 diameters of 1.7 m radius elements)."""
-DAYS_PER_MONTH = 365.25 / 12.0
-"""A month of draw is a twelfth of a Julian year (30.44 days)."""
 SETTLE_DRAG_TIME_S = 1.0
 """Time scale m/γ of the viscous drag that damps the fill while it settles (removed for the last quarter)."""
 TOP_UP_EVERY_S = 0.5
@@ -87,7 +86,6 @@ class CaveSetup:
     solid_fraction: float
     schedule: DrawSchedule  # each drawpoint's cumulative scheduled mass by DEM month
     draw_months: float  # DEM months drawn: the warm-up and the mine's reporting months
-    warm_up_months: float  # DEM months drawn before the mine's month 0 (cave.draw.warm_up_columns)
     event_steps: int
     extraction_height_m: float
     sample_every_events: int
@@ -113,7 +111,7 @@ class CaveSetup:
         of a validated config (no ``draw``: a setup that only settles)."""
         draw = draw or NO_DRAW
         mine = {**settle["mine"], **draw["mine"]}
-        rows = [ScheduleRow(*row) for row in draw.get("schedule", {}).get("rows", [])]
+        rows = params_rows(draw)
         numerics = settle["numerics"]
         sector, contact, draw = settle["cave"]["sector"], settle["cave"]["dem"], draw["cave"]["draw"]
         radius = sector["element_radius_m"]
@@ -149,7 +147,6 @@ class CaveSetup:
             solid_fraction=1.0 - mine["bulk_porosity"],
             schedule=schedule,
             draw_months=draw_months,
-            warm_up_months=schedule.warm_up_months,
             event_steps=draw["event_steps"],
             extraction_height_m=draw["extraction_height_m"] or 3.0 * radius,
             sample_every_events=draw["sample_every_events"],
@@ -234,6 +231,11 @@ class CaveSetup:
         }
 
     @property
+    def warm_up_months(self) -> float:
+        """DEM months drawn before the mine's month 0 (``cave.draw.warm_up_columns``): the schedule's."""
+        return self.schedule.warm_up_months
+
+    @property
     def drawn_kg(self) -> float:
         """Mass the sector draws (kg): its schedule up to :attr:`draw_months`."""
         return self.schedule.kg_at(self.draw_months)
@@ -286,55 +288,6 @@ class DrawpointZone:
 
 def drawpoint_zones(setup: CaveSetup) -> list[DrawpointZone]:
     return [DrawpointZone(k, *map(float, box)) for k, box in enumerate(setup.geometry.openings_m())]
-
-
-def draw_schedule(
-    n_drawpoints: int,
-    column_kg: float,
-    mine: Mapping[str, Any],
-    draw: Mapping[str, Any],
-    rows: list[ScheduleRow],
-) -> DrawSchedule:
-    """The sector's plans: the rows of ``cave.draw.schedule_csv`` when given, else every drawpoint at
-    ``mine.draw_rate_t_per_day`` × its ``cave.draw.rate_factors``; both after a warm-up of
-    ``cave.draw.warm_up_columns`` column masses (``column_kg``: the sector's footprint × column height
-    at the bulk density) at the mean rates."""
-    warm_up_kg = float(draw["warm_up_columns"]) * column_kg
-    source = draw.get("schedule_csv")
-    if source:
-        if draw["rate_factors"] is not None:
-            raise ScheduleError(
-                source, None, "cave.draw.rate_factors is given too: a schedule sets every rate"
-            )
-        schedule = plans_from_rows(rows, n_drawpoints, warm_up_kg, source)
-        empty = empty_window(rows, mine["report_months"])
-        if empty is not None:
-            raise ScheduleError(
-                source,
-                None,
-                f"no drawpoint draws in the reporting window of months {empty[0]:g}–{empty[1]:g} "
-                f"(mine.report_months): a window needs ore; join it to the next one",
-            )
-        last = float(max(mine["report_months"]))
-        if last > schedule.end_month - schedule.warm_up_months:
-            raise ScheduleError(
-                source,
-                None,
-                f"its last period ends at month {schedule.end_month - schedule.warm_up_months:g}, before "
-                f"mine.report_months' last window ends (month {last:g})",
-            )
-        return schedule
-    factors = draw["rate_factors"] or [1.0] * n_drawpoints
-    if len(factors) != n_drawpoints:
-        raise ValueError(
-            f"config key 'cave.draw.rate_factors' = {list(factors)!r}: {len(factors)} values but the "
-            f"sector has {n_drawpoints} drawpoints"
-        )
-    rate = mine["draw_rate_t_per_day"] * 1000.0 * DAYS_PER_MONTH
-    warm_up = warm_up_kg / (rate * sum(factors))
-    return DrawSchedule.constant(
-        [float(rate * f) for f in factors], warm_up + float(max(mine["report_months"])), warm_up
-    )
 
 
 def air_gap_at(months: np.ndarray, air_gap_m: float, table: Mapping[str, Any] | None) -> np.ndarray:

@@ -7,7 +7,7 @@ from typing import Any
 
 import jsonschema
 
-from cavefrag.cave.schedule import read_schedule_csv, schedule_boundaries
+from cavefrag.cave.schedule_csv import read_schedule_csv, schedule_boundaries
 from cavefrag.comminution.compression import void_ratio_from_porosity
 
 

@@ -23,7 +23,7 @@ def _measured_psd(path: Path) -> object:
 
 
 def _schedule(path: Path) -> object:
-    from cavefrag.cave.schedule import read_schedule_csv
+    from cavefrag.cave.schedule_csv import read_schedule_csv
 
     return read_schedule_csv(path)
 

@@ -28,7 +28,7 @@ import numpy as np
 import pandas as pd
 from numpy.typing import ArrayLike, NDArray
 
-from cavefrag.cave.schedule import drawpoint_name
+from cavefrag.cave.schedule_csv import drawpoint_name
 from cavefrag.comminution.psd import SUMMARY_STATISTICS, SizeGrid, check_psd, psd_statistics
 from cavefrag.core import checks
 from cavefrag.hybrid.windows import Window

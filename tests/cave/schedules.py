@@ -5,7 +5,7 @@ from __future__ import annotations
 from collections.abc import Iterable
 from pathlib import Path
 
-from cavefrag.cave.schedule import SCHEDULE_COLUMNS
+from cavefrag.cave.schedule_csv import SCHEDULE_COLUMNS
 
 
 def write_schedule(

@@ -7,14 +7,12 @@ import pandas as pd
 import pytest
 
 from cavefrag.cave.draw_log import element_months
-from cavefrag.cave.schedule import (
+from cavefrag.cave.schedule import DrawpointPlan, DrawSchedule, plans_from_rows
+from cavefrag.cave.schedule_csv import (
     KG_PER_T,
-    DrawpointPlan,
-    DrawSchedule,
     ScheduleRow,
     drawpoint_name,
     empty_window,
-    plans_from_rows,
     schedule_boundaries,
 )
 

@@ -10,7 +10,7 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from cavefrag.cave.schedule import read_schedule_csv
+from cavefrag.cave.schedule_csv import read_schedule_csv
 
 REPO = Path(__file__).resolve().parents[2]
 EXPORT = """DrawpointID,start,end,tonnes

@@ -12,7 +12,7 @@ import pytest
 from cavefrag.cave.deck import DRAW_FILES, TEMPLATE, deck_values
 from cavefrag.cave.draw_log import read_draw_log
 from cavefrag.cave.runs import run_draw, run_settle
-from cavefrag.cave.schedule import KG_PER_T, read_schedule_csv
+from cavefrag.cave.schedule_csv import KG_PER_T, read_schedule_csv
 from cavefrag.liggghts.decks import render_template
 from tests.cave.schedules import write_schedule
 from tests.cave.tiny_sector import setup_of, tiny_config

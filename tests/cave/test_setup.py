@@ -13,7 +13,8 @@ from cavefrag.cave.elements import drawn_loading
 from cavefrag.cave.geometry import drawbell_floor, gates, horizontal_projected_area_m2, normals
 from cavefrag.cave.history_file import WORK_FIELDS
 from cavefrag.cave.keys import draw_params, settle_params
-from cavefrag.cave.setup import DAYS_PER_MONTH, MIN_OPENING_DIAMETERS, CaveSetup, air_gap_at
+from cavefrag.cave.schedule import DAYS_PER_MONTH
+from cavefrag.cave.setup import MIN_OPENING_DIAMETERS, CaveSetup, air_gap_at
 from cavefrag.config import load_config
 
 REPO = Path(__file__).resolve().parents[2]

@@ -14,7 +14,7 @@ import dataclasses
 import numpy as np
 import pandas as pd
 
-from cavefrag.cave.schedule import drawpoint_name
+from cavefrag.cave.schedule_csv import drawpoint_name
 from cavefrag.comminution import psd
 from cavefrag.hybrid.forecast import BAND_COLUMNS
 from cavefrag.studies.uncertainty.element_pairs import DrawnElements
