@@ -4,6 +4,7 @@ stability cases, docs/design.md §10)."""
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import tracemalloc
 from pathlib import Path
@@ -75,3 +76,17 @@ def test_check_memory_names_the_key_of_the_largest_part():
 def test_the_machine_memory_is_the_physical_memory_or_a_lower_limit():
     physical = os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
     assert 0 < memory.machine_memory_bytes() <= physical
+
+
+def test_the_drawn_capacity_is_the_draw_at_which_the_estimate_reaches_the_machines_share():
+    """A draw of exactly the capacity needs MEMORY_FRACTION of the machine (within one element)."""
+    cfg = load_config(REPO / "config" / "config.yaml")
+    setup = CaveSetup.from_config(settle_params(cfg), draw_params(cfg))
+    classes = size_class_count(cfg["size_classes"])
+    machine = 4 * 2**30
+    capacity_kg = memory.drawn_capacity_kg(setup, memory.estimate_memory(setup, classes), machine)
+    rate = setup.schedule.plans[0].rates_kg_per_month[0]  # one drawpoint at a constant rate
+    at_capacity = dataclasses.replace(setup, draw_months=capacity_kg / rate)
+    assert at_capacity.drawn_kg == pytest.approx(capacity_kg, rel=1e-12)
+    total = memory.estimate_memory(at_capacity, classes).total_bytes
+    assert abs(total - memory.MEMORY_FRACTION * machine) <= memory.drawn_element_bytes()
